@@ -1,0 +1,1 @@
+"""Readers and analyses of viscocrack runs: crack tips, velocities, stress, energy."""

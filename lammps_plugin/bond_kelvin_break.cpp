@@ -1,0 +1,466 @@
+/* ----------------------------------------------------------------------
+   viscocrack - bond style kelvin/break
+
+   F_i = -[K (r - r0) + eta0 n.(v_i - v_j)] n,  n = (x_i - x_j)/r,  F_j = -F_i
+   The bond breaks, for good, in the first force evaluation in which
+   |r - r0| > u_th (or r - r0 > u_th with "break tension").
+------------------------------------------------------------------------- */
+
+#include "bond_kelvin_break.h"
+
+#include "fix_kelvin_break_accounts.h"
+#include "fix_kelvin_break_events.h"
+
+#include "atom.h"
+#include "comm.h"
+#include "error.h"
+#include "force.h"
+#include "memory.h"
+#include "modify.h"
+#include "neighbor.h"
+#include "update.h"
+
+#include <cmath>
+#include <cstring>
+
+using namespace LAMMPS_NS;
+
+const char *const BondKelvinBreak::accounts_id = "KELVIN_BREAK_ACCOUNTS";
+
+/* ---------------------------------------------------------------------- */
+
+BondKelvinBreak::BondKelvinBreak(LAMMPS *_lmp) :
+    Bond(_lmp), break_mode(BREAK_BOTH), virial_elastic(0), dissipation_weight(1.0),
+    damp_virial_request(0), vdamp(nullptr), nmax_vdamp(0), vdamp_valid(0), k(nullptr),
+    r0(nullptr), eta0(nullptr), uth(nullptr), accounts(nullptr), events(nullptr)
+{
+  // broken bonds get type 0; the partial topology builder then skips them,
+  // so atoms of a broken bond may fly apart without "Bond atoms missing"
+  partial_flag = 1;
+  reinitflag = 0;
+  single_extra = 2;
+  svector = new double[single_extra];
+}
+
+/* ---------------------------------------------------------------------- */
+
+BondKelvinBreak::~BondKelvinBreak()
+{
+  if (copymode) return;
+  delete[] svector;
+  memory->destroy(vdamp);
+  if (allocated) {
+    memory->destroy(setflag);
+    memory->destroy(k);
+    memory->destroy(r0);
+    memory->destroy(eta0);
+    memory->destroy(uth);
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void BondKelvinBreak::compute(int eflag, int vflag)
+{
+  ev_init(eflag, vflag);
+
+  const int want_vdamp = damp_virial_request && vflag_atom;
+  vdamp_valid = want_vdamp;
+  if (want_vdamp) {
+    if (atom->nmax > nmax_vdamp) {
+      memory->destroy(vdamp);
+      nmax_vdamp = atom->nmax;
+      memory->create(vdamp, nmax_vdamp, 6, "kelvin/break:vdamp");
+    }
+    const int nall = atom->nlocal + atom->nghost;
+    for (int i = 0; i < nall; i++)
+      for (int j = 0; j < 6; j++) vdamp[i][j] = 0.0;
+  }
+
+  if (want_vdamp) {
+    if (evflag) {
+      if (force->newton_bond) eval<1, 1, 1>(); else eval<1, 0, 1>();
+    } else {
+      if (force->newton_bond) eval<0, 1, 1>(); else eval<0, 0, 1>();
+    }
+  } else {
+    if (evflag) {
+      if (force->newton_bond) eval<1, 1, 0>(); else eval<1, 0, 0>();
+    } else {
+      if (force->newton_bond) eval<0, 1, 0>(); else eval<0, 0, 0>();
+    }
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+template <int EVFLAG, int NEWTON_BOND, int VDAMP> void BondKelvinBreak::eval()
+{
+  double **x = atom->x;
+  double **v = atom->v;
+  double **f = atom->f;
+  const int nlocal = atom->nlocal;
+  int **bondlist = neighbor->bondlist;
+  const int nbondlist = neighbor->nbondlist;
+  double **acc = accounts->acc;
+
+  // dashpot work of this evaluation over one step; the books (fix KELVIN/BREAK/ACCOUNTS)
+  // split it between the two velocity half kicks it drives
+  const double dtw = update->dt * dissipation_weight;
+  const int mode = break_mode;
+
+  for (int n = 0; n < nbondlist; n++) {
+    const int i1 = bondlist[n][0];
+    const int i2 = bondlist[n][1];
+    const int type = bondlist[n][2];
+    if (type <= 0) continue;
+
+    const double delx = x[i1][0] - x[i2][0];
+    const double dely = x[i1][1] - x[i2][1];
+    const double delz = x[i1][2] - x[i2][2];
+    const double rsq = delx * delx + dely * dely + delz * delz;
+    const double r = sqrt(rsq);
+    const double dr = r - r0[type];
+
+    if (mode != BREAK_OFF) {
+      const double s = (mode == BREAK_BOTH) ? fabs(dr) : dr;
+      if (s > uth[type]) {
+        break_bond(n, i1, i2, r, dr);
+        continue;
+      }
+    }
+
+    const double rinv = 1.0 / r;
+    const double dvx = v[i1][0] - v[i2][0];
+    const double dvy = v[i1][1] - v[i2][1];
+    const double dvz = v[i1][2] - v[i2][2];
+    const double vn = (delx * dvx + dely * dvy + delz * dvz) * rinv;    // n.(v_i - v_j)
+
+    const double fel = -k[type] * dr * rinv;       // spring force / r
+    const double fdmp = -eta0[type] * vn * rinv;    // dashpot force / r
+    const double fbond = fel + fdmp;
+
+    if (NEWTON_BOND || i1 < nlocal) {
+      f[i1][0] += delx * fbond;
+      f[i1][1] += dely * fbond;
+      f[i1][2] += delz * fbond;
+    }
+    if (NEWTON_BOND || i2 < nlocal) {
+      f[i2][0] -= delx * fbond;
+      f[i2][1] -= dely * fbond;
+      f[i2][2] -= delz * fbond;
+    }
+
+    // dashpot power eta0 (n.dv)^2, half to each atom
+    const double q = 0.5 * eta0[type] * vn * vn * dtw;
+    if (NEWTON_BOND || i1 < nlocal) acc[i1][FixKelvinBreakAccounts::HEAT_NEW] += q;
+    if (NEWTON_BOND || i2 < nlocal) acc[i2][FixKelvinBreakAccounts::HEAT_NEW] += q;
+
+    if (EVFLAG) {
+      const double ebond = eflag_either ? 0.5 * k[type] * dr * dr : 0.0;
+      ev_tally(i1, i2, nlocal, NEWTON_BOND, ebond, virial_elastic ? fel : fbond, delx, dely, delz);
+    }
+
+    if (VDAMP) {
+      // same convention as the bond part of compute stress/atom: half the pair virial per atom
+      const double h = 0.5 * fdmp;
+      const double vxx = h * delx * delx, vyy = h * dely * dely, vzz = h * delz * delz;
+      const double vxy = h * delx * dely, vxz = h * delx * delz, vyz = h * dely * delz;
+      if (NEWTON_BOND || i1 < nlocal) {
+        double *w = vdamp[i1];
+        w[0] += vxx; w[1] += vyy; w[2] += vzz; w[3] += vxy; w[4] += vxz; w[5] += vyz;
+      }
+      if (NEWTON_BOND || i2 < nlocal) {
+        double *w = vdamp[i2];
+        w[0] += vxx; w[1] += vyy; w[2] += vzz; w[3] += vxy; w[4] += vxz; w[5] += vyz;
+      }
+    }
+  }
+}
+
+/* ----------------------------------------------------------------------
+   remove bond n for good: type 0 in the bond list and in the atom arrays
+   of every local atom that stores it.  With newton_bond off a bond across
+   ranks is computed on both, from identical coordinates, so both ranks
+   reach the same decision and each clears its own copy.
+------------------------------------------------------------------------- */
+
+void BondKelvinBreak::break_bond(int n, int i1, int i2, double r, double dr)
+{
+  int **bondlist = neighbor->bondlist;
+  const int type = bondlist[n][2];
+  bondlist[n][2] = 0;
+
+  const int nlocal = atom->nlocal;
+  const int newton_bond = force->newton_bond;
+  tagint *tag = atom->tag;
+  int *num_bond = atom->num_bond;
+  int **bond_type = atom->bond_type;
+  tagint **bond_atom = atom->bond_atom;
+
+  const int ends[2] = {i1, i2};
+  const tagint other[2] = {tag[i2], tag[i1]};
+  for (int e = 0; e < 2; e++) {
+    const int i = ends[e];
+    if (i >= nlocal) continue;
+    for (int m = 0; m < num_bond[i]; m++)
+      if (bond_atom[i][m] == other[e] && bond_type[i][m] > 0) {
+        bond_type[i][m] = 0;
+        break;
+      }
+  }
+
+  // books: the spring energy leaves the system.  Velocity Verlet has applied the bond's
+  // last force for one half kick only, i.e. the spring did work for half of the last
+  // step: the energy that leaves is the mean of U at the last two evaluations,
+  // U(r) - K dr (dr/dt) dt/2 to second order, with dr/dt = n.(v_i - v_j) at the
+  // half step.  A bond broken in setup had done no work: U(r).
+  double **acc = accounts->acc;
+  double **x = atom->x;
+  double **v = atom->v;
+  // The dashpot's last evaluation drove two half kicks but the books assumed a next
+  // evaluation would close it (see FixKelvinBreakAccounts::end_of_step_books): its
+  // work is dt P (5/4, not 1/4 + 3/4), P = eta0 (n.dv)^2; dt/4 P goes on now.
+  double ub = 0.5 * k[type] * dr * dr;
+  double qb = 0.0;
+  if (!update->setupflag) {
+    double vn = 0.0;
+    for (int c = 0; c < 3; c++) vn += (x[i1][c] - x[i2][c]) * (v[i1][c] - v[i2][c]);
+    vn /= r;
+    const double h = update->dt * dissipation_weight;
+    ub -= 0.5 * k[type] * dr * vn * h;
+    qb = 0.5 * 0.25 * eta0[type] * vn * vn * h;
+  }
+  const double eb = 0.5 * ub;
+  for (int e = 0; e < 2; e++) {
+    const int i = ends[e];
+    if (newton_bond || i < nlocal) {
+      acc[i][FixKelvinBreakAccounts::BROKEN_ENERGY] += eb;
+      acc[i][FixKelvinBreakAccounts::HEAT] += qb;
+      acc[i][FixKelvinBreakAccounts::BROKEN_COUNT] += 1.0;
+    }
+  }
+
+  // one event per bond: the computing rank (newton on) or the owner of the lower ID
+  if (events) {
+    const int lo = (tag[i1] < tag[i2]) ? i1 : i2;
+    const int hi = (lo == i1) ? i2 : i1;
+    if (newton_bond || lo < nlocal) {
+      const double xm[3] = {0.5 * (x[lo][0] + x[hi][0]), 0.5 * (x[lo][1] + x[hi][1]),
+                            0.5 * (x[lo][2] + x[hi][2])};
+      events->add(tag[lo], tag[hi], xm, dr);
+    }
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void BondKelvinBreak::allocate()
+{
+  allocated = 1;
+  const int np1 = atom->nbondtypes + 1;
+  memory->create(k, np1, "kelvin/break:k");
+  memory->create(r0, np1, "kelvin/break:r0");
+  memory->create(eta0, np1, "kelvin/break:eta0");
+  memory->create(uth, np1, "kelvin/break:u_th");
+  memory->create(setflag, np1, "kelvin/break:setflag");
+  for (int i = 1; i < np1; i++) setflag[i] = 0;
+}
+
+/* ----------------------------------------------------------------------
+   bond_style kelvin/break [break both|tension|off] [virial total|elastic]
+------------------------------------------------------------------------- */
+
+void BondKelvinBreak::settings(int narg, char **arg)
+{
+  int iarg = 0;
+  while (iarg < narg) {
+    if (strcmp(arg[iarg], "break") == 0) {
+      if (iarg + 1 >= narg)
+        error->all(FLERR, "Bond style kelvin/break: keyword break needs a value: both, tension or off");
+      if (strcmp(arg[iarg + 1], "both") == 0) break_mode = BREAK_BOTH;
+      else if (strcmp(arg[iarg + 1], "tension") == 0) break_mode = BREAK_TENSION;
+      else if (strcmp(arg[iarg + 1], "off") == 0 || strcmp(arg[iarg + 1], "no") == 0)
+        break_mode = BREAK_OFF;
+      else
+        error->all(FLERR, "Bond style kelvin/break: break = {} is not allowed; use both, tension or off",
+                   arg[iarg + 1]);
+      iarg += 2;
+    } else if (strcmp(arg[iarg], "virial") == 0) {
+      if (iarg + 1 >= narg)
+        error->all(FLERR, "Bond style kelvin/break: keyword virial needs a value: total or elastic");
+      if (strcmp(arg[iarg + 1], "total") == 0) virial_elastic = 0;
+      else if (strcmp(arg[iarg + 1], "elastic") == 0) virial_elastic = 1;
+      else
+        error->all(FLERR, "Bond style kelvin/break: virial = {} is not allowed; use total or elastic",
+                   arg[iarg + 1]);
+      iarg += 2;
+    } else {
+      error->all(FLERR,
+                 "Bond style kelvin/break: unknown keyword {}; allowed keywords are break and virial",
+                 arg[iarg]);
+    }
+  }
+}
+
+/* ----------------------------------------------------------------------
+   bond_coeff N K r0 eta0 u_th
+------------------------------------------------------------------------- */
+
+void BondKelvinBreak::coeff(int narg, char **arg)
+{
+  if (narg != 5)
+    error->all(FLERR,
+               "Incorrect args for bond coefficients: bond_coeff for kelvin/break takes "
+               "4 values after the type (K r0 eta0 u_th), got {}",
+               narg - 1);
+  if (!allocated) allocate();
+
+  int ilo, ihi;
+  utils::bounds(FLERR, arg[0], 1, atom->nbondtypes, ilo, ihi, error);
+
+  const double k_one = utils::numeric(FLERR, arg[1], false, lmp);
+  const double r0_one = utils::numeric(FLERR, arg[2], false, lmp);
+  const double eta0_one = utils::numeric(FLERR, arg[3], false, lmp);
+  const double uth_one = utils::numeric(FLERR, arg[4], false, lmp);
+
+  if (!(k_one > 0.0))
+    error->all(FLERR, "Bond coeff kelvin/break: K = {} is out of range; need K > 0", arg[1]);
+  if (!(r0_one > 0.0))
+    error->all(FLERR, "Bond coeff kelvin/break: r0 = {} is out of range; need r0 > 0", arg[2]);
+  if (!(eta0_one >= 0.0))
+    error->all(FLERR, "Bond coeff kelvin/break: eta0 = {} is out of range; need eta0 >= 0", arg[3]);
+  if (!(uth_one >= 0.0) || !std::isfinite(uth_one))
+    error->all(FLERR, "Bond coeff kelvin/break: u_th = {} is out of range; need 0 <= u_th < inf",
+               arg[4]);
+
+  int count = 0;
+  for (int i = ilo; i <= ihi; i++) {
+    k[i] = k_one;
+    r0[i] = r0_one;
+    eta0[i] = eta0_one;
+    uth[i] = uth_one;
+    setflag[i] = 1;
+    count++;
+  }
+  if (count == 0) error->all(FLERR, "Incorrect args for bond coefficients: no bond type matched {}", arg[0]);
+}
+
+/* ---------------------------------------------------------------------- */
+
+void BondKelvinBreak::init_style()
+{
+  if (!comm->ghost_velocity)
+    error->all(FLERR,
+               "Bond style kelvin/break needs ghost atom velocities for its dashpots: "
+               "add 'comm_modify vel yes' before the run");
+
+  auto fix = modify->get_fix_by_id(accounts_id);
+  if (fix && strcmp(fix->style, "KELVIN/BREAK/ACCOUNTS") != 0)
+    error->all(FLERR, "Bond style kelvin/break: fix ID {} is reserved for its energy books", accounts_id);
+  if (!fix) fix = modify->add_fix(fmt::format("{} all KELVIN/BREAK/ACCOUNTS", accounts_id));
+  accounts = dynamic_cast<FixKelvinBreakAccounts *>(fix);
+  if (!accounts) error->all(FLERR, "Bond style kelvin/break: could not create its energy books");
+
+  auto evfixes = modify->get_fix_by_style("^kelvin/break/events$");
+  if (evfixes.size() > 1)
+    error->all(FLERR, "Bond style kelvin/break: at most one fix kelvin/break/events is allowed, found {}",
+               evfixes.size());
+  events = evfixes.empty() ? nullptr : dynamic_cast<FixKelvinBreakEvents *>(evfixes[0]);
+}
+
+/* ----------------------------------------------------------------------
+   used by the communication cutoff when there is no pair style: ghosts
+   must reach a bond stretched to r0 + u_th (LAMMPS multiplies by 1.5)
+------------------------------------------------------------------------- */
+
+double BondKelvinBreak::equilibrium_distance(int i)
+{
+  if (break_mode == BREAK_OFF) return r0[i];
+  return std::max(r0[i], (r0[i] + uth[i]) / 1.5);
+}
+
+/* ---------------------------------------------------------------------- */
+
+void BondKelvinBreak::write_restart(FILE *fp)
+{
+  const int n = atom->nbondtypes;
+  fwrite(&break_mode, sizeof(int), 1, fp);
+  fwrite(&virial_elastic, sizeof(int), 1, fp);
+  fwrite(&k[1], sizeof(double), n, fp);
+  fwrite(&r0[1], sizeof(double), n, fp);
+  fwrite(&eta0[1], sizeof(double), n, fp);
+  fwrite(&uth[1], sizeof(double), n, fp);
+}
+
+/* ---------------------------------------------------------------------- */
+
+void BondKelvinBreak::read_restart(FILE *fp)
+{
+  allocate();
+  const int n = atom->nbondtypes;
+  if (comm->me == 0) {
+    utils::sfread(FLERR, &break_mode, sizeof(int), 1, fp, nullptr, error);
+    utils::sfread(FLERR, &virial_elastic, sizeof(int), 1, fp, nullptr, error);
+    utils::sfread(FLERR, &k[1], sizeof(double), n, fp, nullptr, error);
+    utils::sfread(FLERR, &r0[1], sizeof(double), n, fp, nullptr, error);
+    utils::sfread(FLERR, &eta0[1], sizeof(double), n, fp, nullptr, error);
+    utils::sfread(FLERR, &uth[1], sizeof(double), n, fp, nullptr, error);
+  }
+  MPI_Bcast(&break_mode, 1, MPI_INT, 0, world);
+  MPI_Bcast(&virial_elastic, 1, MPI_INT, 0, world);
+  MPI_Bcast(&k[1], n, MPI_DOUBLE, 0, world);
+  MPI_Bcast(&r0[1], n, MPI_DOUBLE, 0, world);
+  MPI_Bcast(&eta0[1], n, MPI_DOUBLE, 0, world);
+  MPI_Bcast(&uth[1], n, MPI_DOUBLE, 0, world);
+  for (int i = 1; i <= n; i++) setflag[i] = 1;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void BondKelvinBreak::write_data(FILE *fp)
+{
+  for (int i = 1; i <= atom->nbondtypes; i++)
+    fprintf(fp, "%d %.17g %.17g %.17g %.17g\n", i, k[i], r0[i], eta0[i], uth[i]);
+}
+
+/* ----------------------------------------------------------------------
+   spring part only: single() gets no velocities (bond_write passes atom
+   types, not atom indices), so the dashpot force is not included.
+   svector: r0 and the stretch as a fraction of the threshold.
+------------------------------------------------------------------------- */
+
+double BondKelvinBreak::single(int type, double rsq, int /*i*/, int /*j*/, double &fforce)
+{
+  fforce = 0.0;
+  svector[0] = svector[1] = 0.0;
+  if (type <= 0) return 0.0;
+  const double r = sqrt(rsq);
+  const double dr = r - r0[type];
+  svector[0] = r0[type];
+  svector[1] = (uth[type] > 0.0) ? dr / uth[type] : 0.0;
+  if (r > 0.0) fforce = -k[type] * dr / r;
+  return 0.5 * k[type] * dr * dr;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void *BondKelvinBreak::extract(const char *str, int &dim)
+{
+  dim = 1;
+  if (strcmp(str, "k") == 0) return (void *) k;
+  if (strcmp(str, "r0") == 0) return (void *) r0;
+  if (strcmp(str, "eta0") == 0) return (void *) eta0;
+  if (strcmp(str, "u_th") == 0) return (void *) uth;
+  return nullptr;
+}
+
+/* ---------------------------------------------------------------------- */
+
+double BondKelvinBreak::memory_usage()
+{
+  double bytes = Bond::memory_usage();
+  bytes += 4.0 * (atom->nbondtypes + 1) * sizeof(double);
+  bytes += 6.0 * nmax_vdamp * sizeof(double);
+  return bytes;
+}

@@ -1,0 +1,161 @@
+/* ----------------------------------------------------------------------
+   viscocrack - compute kelvin/break and compute kelvin/break/atom
+
+   compute ID group kelvin/break        global vector of 3 (extensive)
+   compute ID group kelvin/break/atom   per-atom array of 6
+------------------------------------------------------------------------- */
+
+#include "compute_kelvin_break.h"
+
+#include "bond_kelvin_break.h"
+#include "fix_kelvin_break_accounts.h"
+
+#include "atom.h"
+#include "comm.h"
+#include "error.h"
+#include "force.h"
+#include "memory.h"
+#include "modify.h"
+#include "update.h"
+
+#include <cstring>
+
+using namespace LAMMPS_NS;
+
+static BondKelvinBreak *find_bond(LAMMPS *lmp, Error *error, const char *style)
+{
+  auto bond = dynamic_cast<BondKelvinBreak *>(lmp->force->bond);
+  if (!bond) error->all(FLERR, "Compute {} requires bond style kelvin/break", style);
+  return bond;
+}
+
+static FixKelvinBreakAccounts *find_accounts(Modify *modify, Error *error, const char *style)
+{
+  auto fix = dynamic_cast<FixKelvinBreakAccounts *>(
+      modify->get_fix_by_id(BondKelvinBreak::accounts_id));
+  if (!fix)
+    error->all(FLERR, "Compute {}: the energy books of bond style kelvin/break do not exist yet", style);
+  return fix;
+}
+
+/* ---------------------------------------------------------------------- */
+
+ComputeKelvinBreak::ComputeKelvinBreak(LAMMPS *_lmp, int narg, char **arg) :
+    Compute(_lmp, narg, arg), bond(nullptr)
+{
+  if (narg != 3) error->all(FLERR, "Compute kelvin/break takes no arguments after the group");
+  if (igroup != 0) error->all(FLERR, "Compute kelvin/break: group must be all");
+  vector_flag = 1;
+  size_vector = FixKelvinBreakAccounts::NPUBLIC;
+  extvector = 1;
+  vector = new double[size_vector];
+}
+
+ComputeKelvinBreak::~ComputeKelvinBreak()
+{
+  delete[] vector;
+}
+
+void ComputeKelvinBreak::init()
+{
+  bond = find_bond(lmp, error, "kelvin/break");
+}
+
+void ComputeKelvinBreak::compute_vector()
+{
+  invoked_vector = update->ntimestep;
+  // the books are created by the bond style's init, which runs before computes are used
+  find_accounts(modify, error, "kelvin/break")->totals(vector);
+}
+
+/* ---------------------------------------------------------------------- */
+
+ComputeKelvinBreakAtom::ComputeKelvinBreakAtom(LAMMPS *_lmp, int narg, char **arg) :
+    Compute(_lmp, narg, arg), bond(nullptr), nmax(0), out(nullptr)
+{
+  if (narg != 3) error->all(FLERR, "Compute kelvin/break/atom takes no arguments after the group");
+  peratom_flag = 1;
+  size_peratom_cols = NCOLS;
+  pressatomflag = 1;    // ask the integrator for per-atom virials on the steps we are used
+  timeflag = 1;
+  comm_reverse = 3;
+}
+
+ComputeKelvinBreakAtom::~ComputeKelvinBreakAtom()
+{
+  memory->destroy(out);
+}
+
+void ComputeKelvinBreakAtom::init()
+{
+  bond = find_bond(lmp, error, "kelvin/break/atom");
+  bond->damp_virial_request = 1;
+}
+
+void ComputeKelvinBreakAtom::compute_peratom()
+{
+  invoked_peratom = update->ntimestep;
+  if (atom->nmax > nmax) {
+    memory->destroy(out);
+    nmax = atom->nmax;
+    memory->create(out, nmax, NCOLS, "kelvin/break/atom:out");
+    array_atom = out;
+  }
+  if (!bond->vdamp_valid)
+    error->all(FLERR,
+               "Compute kelvin/break/atom: the dashpot virial was not computed on step {}; "
+               "use this compute only in dumps, thermo or fixes that request it on that step",
+               update->ntimestep);
+
+  const int nlocal = atom->nlocal;
+  const int nall = nlocal + atom->nghost;
+  const int ncomm = force->newton_bond ? nall : nlocal;
+  double **w = bond->vdamp;
+  // stress*volume with the sign of compute stress/atom (tension positive)
+  const double s = -force->nktv2p;
+  for (int i = 0; i < ncomm; i++) {
+    out[i][3] = s * w[i][0];
+    out[i][4] = s * w[i][1];
+    out[i][5] = s * w[i][3];
+  }
+  if (force->newton_bond) comm->reverse_comm(this);
+
+  double **acc = find_accounts(modify, error, "kelvin/break/atom")->acc;
+  const int *mask = atom->mask;
+  for (int i = 0; i < nlocal; i++) {
+    if (mask[i] & groupbit) {
+      out[i][0] = acc[i][FixKelvinBreakAccounts::HEAT];
+      out[i][1] = acc[i][FixKelvinBreakAccounts::BROKEN_ENERGY];
+      out[i][2] = acc[i][FixKelvinBreakAccounts::BROKEN_COUNT];
+    } else {
+      for (int c = 0; c < NCOLS; c++) out[i][c] = 0.0;
+    }
+  }
+}
+
+int ComputeKelvinBreakAtom::pack_reverse_comm(int n, int first, double *buf)
+{
+  int m = 0;
+  for (int i = first; i < first + n; i++) {
+    buf[m++] = out[i][3];
+    buf[m++] = out[i][4];
+    buf[m++] = out[i][5];
+  }
+  return m;
+}
+
+void ComputeKelvinBreakAtom::unpack_reverse_comm(int n, int *list, double *buf)
+{
+  int m = 0;
+  for (int i = 0; i < n; i++) {
+    const int j = list[i];
+    out[j][3] += buf[m++];
+    out[j][4] += buf[m++];
+    out[j][5] += buf[m++];
+  }
+}
+
+double ComputeKelvinBreakAtom::memory_usage()
+{
+  return (double) nmax * NCOLS * sizeof(double);
+}

@@ -1,0 +1,161 @@
+"""kelvin/break on one bond against exact results: oscillator, damped oscillator, breaking."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from conftest import books, energy_thermo, preamble, read_events, total_energy
+
+TWO_ATOMS = """two atoms on the x axis
+
+2 atoms
+1 atom types
+1 bonds
+1 bond types
+
+-10 10 xlo xhi
+-10 10 ylo yhi
+-0.5 0.5 zlo zhi
+
+Masses
+
+1 1.0
+
+Atoms # bond
+
+1 1 1 0.0 0.0 0.0
+2 1 1 {x2!r} 0.0 0.0
+
+Bonds
+
+1 1 1 2
+"""
+
+
+def setup_two(lmp, tmp_path, x2, K, eta0, uth=0.1, style_args="", dt=1e-3):
+    (tmp_path / "two.data").write_text(TWO_ATOMS.format(x2=float(x2)))
+    lmp.commands_list(preamble("f f p"))
+    lmp.command(f"read_data {tmp_path / 'two.data'}")
+    lmp.command(f"bond_style kelvin/break {style_args}")
+    lmp.command(f"bond_coeff 1 {K} 1.0 {eta0} {uth}")
+    lmp.command(f"timestep {dt}")
+
+
+def separation_history(lmp, nsteps, every=1):
+    """r(t) - r0 sampled every ``every`` steps (velocity Verlet, fix nve)."""
+    lmp.command("fix nve all nve")
+    lmp.command("run 0 post no")
+    out = [lmp.numpy.extract_atom("x")[1, 0] - lmp.numpy.extract_atom("x")[0, 0] - 1.0]
+    for _ in range(nsteps // every):
+        lmp.command(f"run {every} pre no post no")
+        x = lmp.numpy.extract_atom("x")
+        out.append(x[1, 0] - x[0, 0] - 1.0)
+    return np.array(out)
+
+
+def test_undamped_frequency(lmp, tmp_path):
+    """Two atoms, eta0 = 0: omega = sqrt(2K/m) to 1e-4."""
+    K, dt, A = 2.5, 1e-3, 0.02
+    setup_two(lmp, tmp_path, 1.0 + A, K, 0.0, dt=dt)
+    u = separation_history(lmp, 20000, every=1)
+    t = np.arange(len(u)) * dt
+    # upward zero crossings, linearly interpolated
+    k = np.where((u[:-1] < 0) & (u[1:] >= 0))[0]
+    tc = t[k] - u[k] * dt / (u[k + 1] - u[k])
+    period = np.mean(np.diff(tc))
+    omega = 2 * np.pi / period
+    assert len(tc) >= 5
+    assert omega == pytest.approx(np.sqrt(2 * K / 1.0), rel=1e-4)
+
+
+def exact_damped(t, A, K, eta0, m=1.0):
+    """Relative coordinate of two masses m: mu u'' + eta0 u' + K u = 0, mu = m/2,
+    u(0) = A, u'(0) = 0."""
+    mu = m / 2
+    g = eta0 / (2 * mu)
+    w0sq = K / mu
+    if g * g < w0sq:
+        wd = np.sqrt(w0sq - g * g)
+        return A * np.exp(-g * t) * (np.cos(wd * t) + g / wd * np.sin(wd * t))
+    s = np.sqrt(g * g - w0sq)
+    s1, s2 = -g + s, -g - s
+    c1 = A * s2 / (s2 - s1)
+    c2 = A - c1
+    return c1 * np.exp(s1 * t) + c2 * np.exp(s2 * t)
+
+
+@pytest.mark.parametrize("eta0", [0.3, 3.0], ids=["underdamped", "overdamped"])
+def test_damped_oscillator(lmp, tmp_path, eta0):
+    """Separation follows the exact damped oscillator (reduced mass m/2) to 1e-3."""
+    K, A, dt = 1.0, 0.05, 2e-4
+    setup_two(lmp, tmp_path, 1.0 + A, K, eta0, dt=dt)
+    every = 50
+    u = separation_history(lmp, 60000, every=every)
+    t = np.arange(len(u)) * dt * every
+    ref = exact_damped(t, A, K, eta0)
+    assert np.max(np.abs(u - ref)) / A < 1e-3
+    # and the books: kinetic + spring + dissipated = initial spring energy
+    energy_thermo(lmp)
+    lmp.command("run 0 post no")
+    assert books(lmp)[0] > 0.5 * 0.5 * K * A * A
+    assert total_energy(lmp) == pytest.approx(0.5 * K * A * A, rel=1e-4)
+
+
+def pull(lmp, tmp_path, speed, style_args="", eta0=0.5, uth=0.1, dt=0.01, nsteps=9000):
+    """Atom 1 held, atom 2 moved at constant speed along the bond; forces recorded."""
+    setup_two(lmp, tmp_path, 1.0, 1.0, eta0, uth=uth, style_args=style_args, dt=dt)
+    lmp.command(f"fix ev all kelvin/break/events 1 {tmp_path / 'events.txt'}")
+    lmp.command("group a1 id 1")
+    lmp.command("group a2 id 2")
+    lmp.command("fix hold a1 move linear 0 0 0")
+    lmp.command(f"fix drag a2 move linear {speed} 0 0")
+    energy_thermo(lmp)
+    lmp.command("run 0 post no")
+    f1 = []
+    for _ in range(nsteps):
+        lmp.command("run 1 pre no post no")
+        f1.append(lmp.numpy.extract_atom("f")[0, 0])
+    lmp.command("run 0 post no")
+    return np.array(f1), books(lmp)[2]
+
+
+def first_step_beyond(speed, dt, uth):
+    """First step n with |r - r0| > u_th for r = r0 + speed * n * dt (fix move's x0 + v t)."""
+    n = np.arange(1, 100000)
+    stretch = np.abs((1.0 + speed * (n * dt)) - 1.0)
+    return int(n[np.argmax(stretch > uth)])
+
+
+@pytest.mark.parametrize("speed", [1.3e-3, -1.3e-3], ids=["tension", "compression"])
+def test_breaks_in_first_step_beyond_threshold(lmp, tmp_path, speed):
+    dt, uth, eta0 = 0.01, 0.1, 0.5
+    f1, nbroken = pull(lmp, tmp_path, speed, eta0=eta0, uth=uth, dt=dt)
+    nb = first_step_beyond(speed, dt, uth)
+    ev = read_events(tmp_path / "events.txt")
+    assert len(ev) == 1 and nbroken == 1
+    step, _, id1, id2, *_rest, stretch = ev[0]
+    assert (int(step), int(id1), int(id2)) == (nb, 1, 2)
+    assert uth < abs(stretch) <= uth + abs(speed) * dt * (1 + 1e-9)
+    # before: spring plus dashpot on atom 1, F_1 = [K dr + eta0 n.(v1 - v2)] (-n) with
+    # n = -x, n.(v1 - v2) = speed; after: nothing, ever
+    before = f1[nb - 2]  # force at step nb - 1
+    dr = speed * (nb - 1) * dt
+    assert before == pytest.approx(1.0 * dr + eta0 * speed, rel=1e-6)
+    assert np.all(f1[nb - 1:] == 0.0)
+
+
+def test_tension_only_keyword_keeps_compressed_bond(lmp, tmp_path):
+    speed, dt = -1.3e-3, 0.01
+    f1, nbroken = pull(lmp, tmp_path, speed, style_args="break tension", dt=dt, eta0=0.0)
+    assert nbroken == 0
+    assert len(read_events(tmp_path / "events.txt")) == 0
+    # still a spring at |dr| well beyond u_th: force on atom 1 = -K dr (pushed away, -x)
+    dr = speed * len(f1) * dt
+    assert abs(dr) > 0.11
+    assert f1[-1] == pytest.approx(1.0 * dr, rel=1e-6)
+
+
+def test_break_off_keyword(lmp, tmp_path):
+    f1, nbroken = pull(lmp, tmp_path, 1.3e-3, style_args="break off", eta0=0.0)
+    assert nbroken == 0 and f1[-1] > 0.11

@@ -1,0 +1,118 @@
+"""The demonstration scene: a small pre-strained strip with a seed cut, run with the
+plain deck ``inputs/in.demo.lmp``, and a picture of the crack from its broken bonds.
+
+Until the crack scene (seed-crack protocol, tip tracking) lands this is the main job:
+it shows the plugin, the deck and the event file working end to end.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import pathlib
+import subprocess
+import time
+
+import numpy as np
+
+from . import lammps_env, theory
+from .lattice import StripParams, build_strip, write_data
+
+__all__ = ["DemoParams", "run_demo", "deck_path"]
+
+
+@dataclasses.dataclass(frozen=True)
+class DemoParams:
+    """Demonstration strip; lattice units (K = m = a = 1).
+
+    W, L : nodes across (x) and along (y); strain : affine uniaxial strain eps_x;
+    seed : rows of bonds cut from the lower edge; eta0, u_th, dt, steps : as the deck.
+    """
+
+    W: int = 30
+    L: int = 120
+    strain: float = 0.045
+    seed: int = 20
+    eta0: float = 1.0
+    u_th: float = 0.1
+    dt: float = 0.05
+    steps: int = 8000
+    np: int = 1
+
+    def __post_init__(self):
+        if not 0 < self.seed < self.L - 2:
+            raise ValueError(f"DemoParams.seed = {self.seed} is out of range: need 0 < seed < L - 2")
+        if self.np < 1:
+            raise ValueError(f"DemoParams.np = {self.np} is out of range: need np >= 1")
+        if self.steps < 1:
+            raise ValueError(f"DemoParams.steps = {self.steps} is out of range: need steps >= 1")
+
+
+def deck_path(name: str = "in.demo.lmp") -> pathlib.Path:
+    """An input deck installed with the package (also in the source tree's inputs/)."""
+    here = pathlib.Path(__file__).resolve().parent.parent
+    for base in (here / "inputs", here.parent / "inputs"):
+        if (base / name).is_file():
+            return base / name
+    raise FileNotFoundError(f"input deck {name} not found next to the viscocrack package")
+
+
+def run_demo(params: DemoParams, outdir: str | pathlib.Path) -> dict:
+    """Write the data file, run the deck with ``lmp`` (under ``mpiexec`` if np > 1),
+    draw ``crack.png`` and write ``summary.json`` into ``outdir``."""
+    out = pathlib.Path(outdir)
+    out.mkdir(parents=True, exist_ok=True)
+    strip = build_strip(StripParams(W=params.W, L=params.L, prestrain=params.strain,
+                                    u_th=params.u_th, seed_bond_type=True))
+    # only the lowest `seed` rows of centre-line bonds form the seed cut
+    mid_y = strip.reference_positions[strip.bonds].mean(axis=1)[:, 1]
+    types = np.where((strip.bond_types == 2) & (mid_y < params.seed), 2, 1)
+    strip = dataclasses.replace(strip, bond_types=types)
+    write_data(strip, out / "demo.data", bond_types=2)
+
+    cmd = [lammps_env.lmp_executable(), "-in", str(deck_path()), "-log", "log.lammps"]
+    for k, v in (("data", "demo.data"), ("eta0", params.eta0), ("uth", params.u_th),
+                 ("dt", params.dt), ("steps", params.steps)):
+        cmd += ["-var", k, str(v)]
+    if params.np > 1:
+        cmd = [lammps_env.mpiexec(), "-n", str(params.np)] + cmd
+    t0 = time.perf_counter()
+    proc = subprocess.run(cmd, cwd=out, env=lammps_env.lammps_environment())
+    wall = time.perf_counter() - t0
+    if proc.returncode != 0:
+        raise RuntimeError(f"LAMMPS failed (exit {proc.returncode}); see {out / 'log.lammps'}")
+
+    ev = np.loadtxt(out / "events.txt", comments="#", ndmin=2).reshape(-1, 8)
+    summary = {
+        "params": dataclasses.asdict(params),
+        "delta": float(theory.delta(params.strain, params.W, params.u_th)),
+        "broken_bonds": int(len(ev)),
+        "crack_top_y": float(ev[:, 5].max()) if len(ev) else None,
+        "strip_top_y": float(strip.positions[:, 1].max()),
+        "wall_time_s": wall,
+        "matom_steps_per_s": strip.n_atoms * params.steps / wall / 1e6,
+    }
+    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    _plot(strip, ev, out / "crack.png", summary)
+    return summary
+
+
+def _plot(strip, ev, path, summary):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(3.2, 8))
+    p = strip.positions
+    ax.plot(p[:, 0], p[:, 1], ",", color="0.7")
+    if len(ev):
+        sc = ax.scatter(ev[:, 4], ev[:, 5], c=ev[:, 1], s=6, cmap="viridis")
+        fig.colorbar(sc, ax=ax, label="time of breaking")
+    ax.set_aspect("equal")
+    ax.set_xlabel("x / a")
+    ax.set_ylabel("y / a")
+    ax.set_title(f"broken bonds, Delta = {summary['delta']:.2f}")
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
