@@ -58,8 +58,8 @@ def run_lmp(script: str, cwd: pathlib.Path, np_: int = 1, extra: list[str] | Non
 
 def read_events(path: pathlib.Path) -> np.ndarray:
     """Rows of a kelvin/break/events file: step time id1 id2 x y z stretch."""
-    data = np.loadtxt(path, comments="#", ndmin=2)
-    return data.reshape(-1, 8)
+    rows = [ln for ln in pathlib.Path(path).read_text().splitlines() if ln and not ln.startswith("#")]
+    return np.array([r.split() for r in rows], dtype=float).reshape(-1, 8)
 
 
 def sorted_atoms(lmp, name: str) -> np.ndarray:
