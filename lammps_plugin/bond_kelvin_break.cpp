@@ -20,6 +20,7 @@
 #include "neighbor.h"
 #include "update.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -31,6 +32,7 @@ const char *const BondKelvinBreak::accounts_id = "KELVIN_BREAK_ACCOUNTS";
 
 BondKelvinBreak::BondKelvinBreak(LAMMPS *_lmp) :
     Bond(_lmp), break_mode(BREAK_BOTH), virial_elastic(0), dissipation_weight(1.0),
+    integrator_mode(VERLET),
     damp_virial_request(0), vdamp(nullptr), nmax_vdamp(0), vdamp_valid(0), k(nullptr),
     r0(nullptr), eta0(nullptr), uth(nullptr), accounts(nullptr), events(nullptr)
 {
@@ -40,6 +42,7 @@ BondKelvinBreak::BondKelvinBreak(LAMMPS *_lmp) :
   reinitflag = 0;
   single_extra = 2;
   svector = new double[single_extra];
+  max_broken[0] = max_broken[1] = max_broken[2] = -1.0e300;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -221,15 +224,17 @@ void BondKelvinBreak::break_bond(int n, int i1, int i2, double r, double dr)
   // The dashpot's last evaluation drove two half kicks but the books assumed a next
   // evaluation would close it (see FixKelvinBreakAccounts::end_of_step_books): its
   // work is dt P (5/4, not 1/4 + 3/4), P = eta0 (n.dv)^2; dt/4 P goes on now.
+  // Heun: breaking at the predictor evaluation leaves the bond's force in half of the
+  // velocity update (as Verlet's half kick), at the final evaluation in all of it.
   double ub = 0.5 * k[type] * dr * dr;
   double qb = 0.0;
-  if (!update->setupflag) {
+  if (!update->setupflag && integrator_mode != HEUN_FINAL) {
     double vn = 0.0;
     for (int c = 0; c < 3; c++) vn += (x[i1][c] - x[i2][c]) * (v[i1][c] - v[i2][c]);
     vn /= r;
-    const double h = update->dt * dissipation_weight;
+    const double h = update->dt;
     ub -= 0.5 * k[type] * dr * vn * h;
-    qb = 0.5 * 0.25 * eta0[type] * vn * vn * h;
+    if (integrator_mode == VERLET) qb = 0.5 * 0.25 * eta0[type] * vn * vn * h;
   }
   const double eb = 0.5 * ub;
   for (int e = 0; e < 2; e++) {
@@ -240,6 +245,9 @@ void BondKelvinBreak::break_bond(int n, int i1, int i2, double r, double dr)
       acc[i][FixKelvinBreakAccounts::BROKEN_COUNT] += 1.0;
     }
   }
+
+  for (int c = 0; c < 3; c++)
+    max_broken[c] = std::max(max_broken[c], 0.5 * (x[i1][c] + x[i2][c]));
 
   // one event per bond: the computing rank (newton on) or the owner of the lower ID
   if (events) {
@@ -367,6 +375,11 @@ void BondKelvinBreak::init_style()
     error->all(FLERR, "Bond style kelvin/break: at most one fix kelvin/break/events is allowed, found {}",
                evfixes.size());
   events = evfixes.empty() ? nullptr : dynamic_cast<FixKelvinBreakEvents *>(evfixes[0]);
+
+  // velocity Verlet books unless fix heun (initialised after this) switches them
+  integrator_mode = VERLET;
+  dissipation_weight = 1.0;
+  accounts->heun_mode = 0;
 }
 
 /* ----------------------------------------------------------------------

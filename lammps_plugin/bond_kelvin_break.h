@@ -19,6 +19,8 @@ class FixKelvinBreakEvents;
 class BondKelvinBreak : public Bond {
  public:
   enum { BREAK_OFF = 0, BREAK_BOTH = 1, BREAK_TENSION = 2 };
+  // which force evaluation of which integrator is running (books of a breaking bond)
+  enum { VERLET = 0, HEUN_PREDICTOR = 1, HEUN_FINAL = 2 };
 
   BondKelvinBreak(class LAMMPS *);
   ~BondKelvinBreak() override;
@@ -39,12 +41,17 @@ class BondKelvinBreak : public Bond {
   int virial_elastic;    // 1: virial/stress from the spring force only
   double dissipation_weight;    // weight of one force evaluation in the
                                 // dissipation sum (1 for Verlet, 1/2 per Heun stage)
+  int integrator_mode;          // VERLET, HEUN_PREDICTOR or HEUN_FINAL (set by fix heun)
   int damp_virial_request;      // set by compute kelvin/break/atom
   double **vdamp;               // per-atom damping virial (xx yy zz xy xz yz)
   int nmax_vdamp;
   int vdamp_valid;              // 1 if vdamp holds this step's values
 
   static const char *const accounts_id;
+
+  // break bond n of the neighbor bond list now (also used by fix kelvin/break/seed)
+  void break_bond(int n, int i1, int i2, double r, double dr);
+  double max_broken[3];    // largest bond-midpoint coordinates of bonds broken on this rank
 
  protected:
   double *k, *r0, *eta0, *uth;
@@ -53,7 +60,6 @@ class BondKelvinBreak : public Bond {
 
   void allocate();
   template <int EVFLAG, int NEWTON_BOND, int VDAMP> void eval();
-  void break_bond(int n, int i1, int i2, double r, double dr);
 };
 
 }    // namespace LAMMPS_NS

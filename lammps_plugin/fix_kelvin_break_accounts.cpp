@@ -9,6 +9,7 @@
 #include "error.h"
 #include "force.h"
 #include "memory.h"
+#include "output.h"
 #include "update.h"
 
 using namespace LAMMPS_NS;
@@ -17,8 +18,8 @@ using namespace FixConst;
 /* ---------------------------------------------------------------------- */
 
 FixKelvinBreakAccounts::FixKelvinBreakAccounts(LAMMPS *_lmp, int narg, char **arg) :
-    Fix(_lmp, narg, arg), acc(nullptr), halfstep_restore(1), dvkick(nullptr), vsave(nullptr),
-    nmax_vsave(0), kick_step(-1), swapped(0)
+    Fix(_lmp, narg, arg), acc(nullptr), heun_mode(0), dvkick(nullptr), vtmp(nullptr),
+    vsave(nullptr), nmax_tmp(0), kick_step(-1), swapped(0), capture(0)
 {
   if (narg != 3) error->all(FLERR, "Fix KELVIN/BREAK/ACCOUNTS takes no arguments");
   restart_global = 1;
@@ -30,15 +31,13 @@ FixKelvinBreakAccounts::FixKelvinBreakAccounts(LAMMPS *_lmp, int narg, char **ar
   comm_reverse = NCOLS;
   comm_forward = 3;
   create_attribute = 1;    // atoms created mid-run start with empty books
+  nevery = 1;
 
   grow_arrays(atom->nmax);
   atom->add_callback(Atom::GROW);
   atom->add_callback(Atom::RESTART);
-
   for (int i = 0; i < atom->nmax; i++) set_arrays(i);
 }
-
-/* ---------------------------------------------------------------------- */
 
 FixKelvinBreakAccounts::~FixKelvinBreakAccounts()
 {
@@ -47,26 +46,26 @@ FixKelvinBreakAccounts::~FixKelvinBreakAccounts()
   atom->delete_callback(id, Atom::RESTART);
   memory->destroy(acc);
   memory->destroy(dvkick);
+  memory->destroy(vtmp);
   memory->destroy(vsave);
 }
 
-/* ---------------------------------------------------------------------- */
-
 int FixKelvinBreakAccounts::setmask()
 {
-  return PRE_FORCE | POST_FORCE;
+  // PRE_FORCE only so that LAMMPS calls setup_pre_force (pre_force itself is empty)
+  return POST_NEIGHBOR | PRE_FORCE | POST_FORCE | END_OF_STEP | MIN_POST_FORCE;
 }
-
-/* ---------------------------------------------------------------------- */
 
 void FixKelvinBreakAccounts::init()
 {
   array_atom = acc;
+  if (utils::strmatch(update->integrate_style, "^respa"))
+    error->all(FLERR, "Bond style kelvin/break does not support run_style respa");
 }
 
 /* ----------------------------------------------------------------------
-   with newton_bond on, bonds add to ghost rows; those are summed into
-   their owners after every force evaluation and then cleared
+   ghost rows collect newton_bond contributions (bond loop, seed cuts); they
+   are zero from each neighbor build (new ghosts) and after every collection
 ------------------------------------------------------------------------- */
 
 void FixKelvinBreakAccounts::clear_ghosts()
@@ -77,23 +76,43 @@ void FixKelvinBreakAccounts::clear_ghosts()
     for (int j = 0; j < NCOLS; j++) acc[i][j] = 0.0;
 }
 
-void FixKelvinBreakAccounts::pre_force(int) { clear_ghosts(); }
+void FixKelvinBreakAccounts::collect_ghosts()
+{
+  if (force->newton_bond) comm->reverse_comm(this);
+  clear_ghosts();
+}
+
+void FixKelvinBreakAccounts::setup_post_neighbor() { clear_ghosts(); }
+void FixKelvinBreakAccounts::post_neighbor() { clear_ghosts(); }
+
+/* ---------------------------------------------------------------------- */
+
+void FixKelvinBreakAccounts::grow_tmp()
+{
+  if (atom->nmax > nmax_tmp) {
+    memory->destroy(vtmp);
+    memory->destroy(vsave);
+    nmax_tmp = atom->nmax;
+    memory->create(vtmp, nmax_tmp, 3, "kelvin/break/accounts:vtmp");
+    memory->create(vsave, nmax_tmp, 3, "kelvin/break/accounts:vsave");
+  }
+}
 
 void FixKelvinBreakAccounts::setup_pre_force(int)
 {
-  clear_ghosts();
   swapped = 0;
-  if (!halfstep_restore || kick_step != update->ntimestep) return;
+  const int nlocal = atom->nlocal;
+  if (heun_mode) {
+    // Heun: the setup evaluation is the first evaluation of the next step
+    for (int i = 0; i < nlocal; i++) acc[i][HEAT_NEW] = 0.0;
+    return;
+  }
+  if (kick_step != update->ntimestep) return;
 
   // dashpots of the setup evaluation see v(n) - dv = v(n-1/2), as in the step that made f(n)
-  const int nlocal = atom->nlocal;
-  const int nall = nlocal + atom->nghost;
-  if (atom->nmax > nmax_vsave) {
-    memory->destroy(vsave);
-    nmax_vsave = atom->nmax;
-    memory->create(vsave, nmax_vsave, 3, "kelvin/break/accounts:vsave");
-  }
+  grow_tmp();
   double **v = atom->v;
+  const int nall = nlocal + atom->nghost;
   for (int i = 0; i < nall; i++)
     for (int c = 0; c < 3; c++) vsave[i][c] = v[i][c];
   for (int i = 0; i < nlocal; i++)
@@ -102,7 +121,7 @@ void FixKelvinBreakAccounts::setup_pre_force(int)
   swapped = 1;
 }
 
-void FixKelvinBreakAccounts::setup(int vflag)
+void FixKelvinBreakAccounts::setup(int)
 {
   if (swapped) {
     double **v = atom->v;
@@ -111,12 +130,8 @@ void FixKelvinBreakAccounts::setup(int vflag)
       for (int c = 0; c < 3; c++) v[i][c] = vsave[i][c];
     swapped = 0;
   }
-  if (force->newton_bond) comm->reverse_comm(this);
-  clear_ghosts();
-  // a run continuing from the step the last evaluation was made at (same process or
-  // restart) already holds that evaluation's pending half step
-  end_of_step_books(kick_step == update->ntimestep);
-  (void) vflag;
+  collect_ghosts();
+  if (!heun_mode) book(kick_step == update->ntimestep);
 }
 
 /* ----------------------------------------------------------------------
@@ -126,14 +141,18 @@ void FixKelvinBreakAccounts::setup(int vflag)
    P_k = u_k.C.u_k the power of evaluation k: 3/4 of each evaluation is booked at
    once and 1/4 at the next one; the setup evaluation of a fresh run books 1/4.
    (Booking P_k dt at once leaves an O(dt) error (P_0 - P_n) dt/4 in the balance.)
+   Heun: each of the two evaluations of a step has weight dt/2 (set by fix heun
+   through the bond's dissipation_weight) and is booked whole.
 ------------------------------------------------------------------------- */
 
-void FixKelvinBreakAccounts::end_of_step_books(int continuation)
+void FixKelvinBreakAccounts::book(int continuation)
 {
   const int nlocal = atom->nlocal;
   for (int i = 0; i < nlocal; i++) {
     double *a = acc[i];
-    if (!update->setupflag) {
+    if (heun_mode) {
+      a[HEAT] += a[HEAT_NEW];
+    } else if (!update->setupflag) {
       a[HEAT] += a[HEAT_PENDING] + 0.75 * a[HEAT_NEW];
       a[HEAT_PENDING] = 0.25 * a[HEAT_NEW];
     } else if (!continuation) {
@@ -143,32 +162,48 @@ void FixKelvinBreakAccounts::end_of_step_books(int continuation)
   }
 }
 
-/* ---------------------------------------------------------------------- */
-
-void FixKelvinBreakAccounts::store_kick(double **dst, int nlocal)
+void FixKelvinBreakAccounts::post_force(int)
 {
-  // the last half kick of velocity Verlet: dv = dt f / (2 m), f the total force
-  double **f = atom->f;
-  const double *rmass = atom->rmass;
-  const double *mass = atom->mass;
-  const int *type = atom->type;
-  const double h = 0.5 * update->dt * force->ftm2v;
-  for (int i = 0; i < nlocal; i++) {
-    const double m = rmass ? rmass[i] : mass[type[i]];
-    for (int c = 0; c < 3; c++) dst[i][c] = h * f[i][c] / m;
+  collect_ghosts();
+  book(0);
+  // last step of the run, or a restart will be written: record the half kick
+  const bigint step = update->ntimestep;
+  capture = !heun_mode && (step == update->laststep ||
+                           (output->restart_flag && step == output->next_restart));
+  if (capture) {
+    grow_tmp();
+    double **v = atom->v;
+    for (int i = 0; i < atom->nlocal; i++)
+      for (int c = 0; c < 3; c++) vtmp[i][c] = v[i][c];
   }
 }
 
-void FixKelvinBreakAccounts::post_run()
+void FixKelvinBreakAccounts::end_of_step()
 {
-  store_kick(dvkick, atom->nlocal);
+  if (!capture) return;
+  double **v = atom->v;
+  for (int i = 0; i < atom->nlocal; i++)
+    for (int c = 0; c < 3; c++) dvkick[i][c] = v[i][c] - vtmp[i][c];
   kick_step = update->ntimestep;
+  capture = 0;
 }
+
+void FixKelvinBreakAccounts::min_setup(int) { min_post_force(0); }
+
+void FixKelvinBreakAccounts::min_post_force(int)
+{
+  // no dynamics: dashpot power of minimizer iterations is not energy dissipated
+  collect_ghosts();
+  for (int i = 0; i < atom->nlocal; i++) acc[i][HEAT_NEW] = 0.0;
+  kick_step = -1;
+}
+
+/* ---------------------------------------------------------------------- */
 
 void FixKelvinBreakAccounts::write_restart(FILE *fp)
 {
-  // per-atom kicks are packed from the current forces, valid at this step
-  double list[1] = {(double) update->ntimestep};
+  if (comm->me != 0) return;
+  double list[1] = {(double) kick_step};
   int size = sizeof(list);
   fwrite(&size, sizeof(int), 1, fp);
   fwrite(list, sizeof(double), 1, fp);
@@ -180,8 +215,9 @@ void FixKelvinBreakAccounts::restart(char *buf)
   kick_step = (bigint) list[0];
 }
 
-int FixKelvinBreakAccounts::pack_forward_comm(int n, int *list, double *buf, int /*pbc_flag*/,
-                                              int * /*pbc*/)
+/* ---------------------------------------------------------------------- */
+
+int FixKelvinBreakAccounts::pack_forward_comm(int n, int *list, double *buf, int, int *)
 {
   double **v = atom->v;
   int m = 0;
@@ -205,20 +241,10 @@ void FixKelvinBreakAccounts::unpack_forward_comm(int n, int first, double *buf)
   }
 }
 
-void FixKelvinBreakAccounts::post_force(int)
-{
-  if (force->newton_bond) comm->reverse_comm(this);
-  clear_ghosts();
-  end_of_step_books(0);
-}
-
-/* ---------------------------------------------------------------------- */
-
 int FixKelvinBreakAccounts::pack_reverse_comm(int n, int first, double *buf)
 {
   int m = 0;
-  const int last = first + n;
-  for (int i = first; i < last; i++)
+  for (int i = first; i < first + n; i++)
     for (int j = 0; j < NCOLS; j++) buf[m++] = acc[i][j];
   return m;
 }
@@ -253,7 +279,7 @@ void FixKelvinBreakAccounts::grow_arrays(int nmax)
   array_atom = acc;
 }
 
-void FixKelvinBreakAccounts::copy_arrays(int i, int j, int /*delflag*/)
+void FixKelvinBreakAccounts::copy_arrays(int i, int j, int)
 {
   for (int c = 0; c < NCOLS; c++) acc[j][c] = acc[i][c];
   for (int c = 0; c < 3; c++) dvkick[j][c] = dvkick[i][c];
@@ -284,11 +310,8 @@ int FixKelvinBreakAccounts::pack_restart(int i, double *buf)
   // first value: number of values of this fix for this atom, itself included
   buf[0] = NCOLS + 4;
   for (int c = 0; c < NCOLS; c++) buf[c + 1] = acc[i][c];
-  // the kick of the step being written (f is this step's total force)
-  double **f = atom->f;
-  const double m = atom->rmass ? atom->rmass[i] : atom->mass[atom->type[i]];
-  const double h = 0.5 * update->dt * force->ftm2v / m;
-  for (int c = 0; c < 3; c++) buf[NCOLS + 1 + c] = h * f[i][c];
+  const int valid = (kick_step == update->ntimestep);
+  for (int c = 0; c < 3; c++) buf[NCOLS + 1 + c] = valid ? dvkick[i][c] : 0.0;
   return NCOLS + 4;
 }
 
@@ -307,5 +330,5 @@ int FixKelvinBreakAccounts::maxsize_restart() { return NCOLS + 4; }
 
 double FixKelvinBreakAccounts::memory_usage()
 {
-  return (double) atom->nmax * (NCOLS + 3) * sizeof(double) + (double) nmax_vsave * 3 * sizeof(double);
+  return (double) atom->nmax * (NCOLS + 3) * sizeof(double) + (double) nmax_tmp * 6 * sizeof(double);
 }

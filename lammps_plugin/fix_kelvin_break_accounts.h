@@ -18,8 +18,9 @@ namespace LAMMPS_NS {
 
 class FixKelvinBreakAccounts : public Fix {
  public:
-  // public columns first; HEAT_NEW holds this evaluation's dashpot power times dt,
-  // HEAT_PENDING the part of the last evaluation not yet on the books
+  // public columns first; HEAT_NEW holds the dashpot power times dt of the
+  // evaluations since the last booking, HEAT_PENDING the part of the last
+  // evaluation not yet on the books (velocity Verlet)
   enum { HEAT = 0, BROKEN_ENERGY = 1, BROKEN_COUNT = 2, NPUBLIC = 3, HEAT_NEW = 3,
          HEAT_PENDING = 4, NCOLS = 5 };
 
@@ -27,16 +28,17 @@ class FixKelvinBreakAccounts : public Fix {
   ~FixKelvinBreakAccounts() override;
   int setmask() override;
   void init() override;
+  void setup_post_neighbor() override;
+  void post_neighbor() override;
   void setup_pre_force(int) override;
+  void pre_force(int) override {}
   void setup(int) override;
-  void pre_force(int) override;
   void post_force(int) override;
-  void post_run() override;
-  void end_of_step_books(int continuation);
+  void end_of_step() override;
+  void min_setup(int) override;
+  void min_post_force(int) override;
   void write_restart(FILE *) override;
   void restart(char *) override;
-  int pack_forward_comm(int, int *, double *, int, int *) override;
-  void unpack_forward_comm(int, int, double *) override;
 
   void grow_arrays(int) override;
   void copy_arrays(int, int, int) override;
@@ -47,28 +49,32 @@ class FixKelvinBreakAccounts : public Fix {
   void unpack_restart(int, int) override;
   int size_restart(int) override;
   int maxsize_restart() override;
+  int pack_forward_comm(int, int *, double *, int, int *) override;
+  void unpack_forward_comm(int, int, double *) override;
   int pack_reverse_comm(int, int, double *) override;
   void unpack_reverse_comm(int, int *, double *) override;
   double memory_usage() override;
 
-  // global sums over all atoms (collective)
-  void totals(double *out);
+  void totals(double *out);    // global sums of the public columns (collective)
+  void collect_ghosts();       // newton_bond: sum ghost rows into their owners, clear them
 
-  double **acc;    // [nmax][NCOLS]; ghost rows collect newton_bond contributions
-  int halfstep_restore;    // 0 disables the half-step velocity restore (integrators
-                           // whose force evaluation uses full-step velocities)
+  double **acc;     // [nmax][NCOLS]
+  int heun_mode;    // set by fix heun: every evaluation is booked whole at the next post_force
 
  private:
-  // Velocity Verlet evaluates the dashpots with v(n-1/2).  The setup force
-  // evaluation of a new run (or after read_restart) only has v(n); to continue
-  // exactly, the last half kick dv = dt f/(2m) is kept and v(n) - dv used there.
-  double **dvkick;    // [nmax][3]
-  double **vsave;     // full-step velocities saved around the setup evaluation
-  int nmax_vsave;
+  // Velocity Verlet evaluates the dashpots with v(n-1/2).  The setup evaluation of a
+  // run that continues at step n (same process, or from a restart written at n) only
+  // has v(n); the last half kick dv = v(n) - v(n-1/2), recorded on the last step of a
+  // run and on restart steps, gives it back the velocities the run would have used.
+  double **dvkick;    // [nmax][3], migrates and goes into restarts
+  double **vtmp;      // [nmax][3], v(n-1/2) between post_force and end_of_step
+  double **vsave;     // v(n) saved around the setup evaluation
+  int nmax_tmp;
   bigint kick_step;    // step at which dvkick is valid, -1 if none
-  int swapped;
+  int swapped, capture;
   void clear_ghosts();
-  void store_kick(double **dst, int nlocal);
+  void book(int continuation);
+  void grow_tmp();
 };
 
 }    // namespace LAMMPS_NS

@@ -15,6 +15,8 @@
 #include "compute_kelvin_break.h"
 #include "fix_kelvin_break_accounts.h"
 #include "fix_kelvin_break_events.h"
+#include "fix_kelvin_break_seed.h"
+#include "fix_heun.h"
 
 #include "library.h"
 
@@ -78,6 +80,16 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   p.name = "kelvin/break/events";
   p.info = "viscocrack broken-bond event file";
   p.creator.v2 = (lammpsplugin_factory2 *) &fix_creator<FixKelvinBreakEvents>;
+  reg(&p, lmp);
+
+  p.name = "kelvin/break/seed";
+  p.info = "viscocrack seed crack cut at a fixed speed";
+  p.creator.v2 = (lammpsplugin_factory2 *) &fix_creator<FixKelvinBreakSeed>;
+  reg(&p, lmp);
+
+  p.name = "heun";
+  p.info = "viscocrack Heun (explicit trapezoid) integrator";
+  p.creator.v2 = (lammpsplugin_factory2 *) &fix_creator<FixViscocrackHeun>;
   reg(&p, lmp);
 
   p.style = "compute";

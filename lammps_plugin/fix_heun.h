@@ -1,0 +1,42 @@
+/* -*- c++ -*- ----------------------------------------------------------
+   viscocrack - fix heun: Heun's method (explicit trapezoid, RK2), the
+   integrator of the paper, in place of fix nve.
+   Documentation: fix_heun.rst
+------------------------------------------------------------------------- */
+
+#ifndef VISCOCRACK_FIX_HEUN_H
+#define VISCOCRACK_FIX_HEUN_H
+
+#include "fix.h"
+
+namespace LAMMPS_NS {
+
+class FixViscocrackHeun : public Fix {
+ public:
+  FixViscocrackHeun(class LAMMPS *, int, char **);
+  ~FixViscocrackHeun() override;
+  int setmask() override;
+  void init() override;
+  void setup(int) override;
+  void initial_integrate(int) override;
+  void final_integrate() override;
+  void post_run() override;
+
+  void grow_arrays(int) override;
+  void copy_arrays(int, int, int) override;
+  int pack_exchange(int, double *) override;
+  int unpack_exchange(int, double *) override;
+  double memory_usage() override;
+
+ private:
+  double dtv, dtf;
+  double **store;    // v_n, f_n of the step in progress: [nmax][6]
+  class BondKelvinBreak *kbond;
+  class FixKelvinBreakAccounts *books;
+  void evaluate_forces();
+  void set_modes(int heun);
+};
+
+}    // namespace LAMMPS_NS
+
+#endif

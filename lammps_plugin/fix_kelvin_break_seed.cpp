@@ -1,0 +1,223 @@
+/* ----------------------------------------------------------------------
+   viscocrack - fix kelvin/break/seed (see the header)
+
+   fix ID group kelvin/break/seed axis line start speed [release D] [length L]
+
+   axis   = y or x: the direction the seed (and the crack) grows
+   line   = coordinate of the cut line across which bonds are cut (x = line
+            for axis y)
+   start  = coordinate along axis where the cut begins (the lower edge)
+   speed  = speed of the cut front along axis (distance/time)
+   release D = stop cutting once the crack tip runs D ahead of the front
+               (default 3.0; 0 disables)
+   length L  = stop cutting once the front reaches start + L (default: no limit)
+
+   Global vector: 1 front position, 2 state (0 cutting, 1 released by the
+   crack, 2 stopped at its length), 3 crack tip (largest midpoint coordinate
+   along axis of any broken kelvin/break bond), 4 time of release (-1 before),
+   5 bonds cut by this fix.
+------------------------------------------------------------------------- */
+
+#include "fix_kelvin_break_seed.h"
+
+#include "bond_kelvin_break.h"
+
+#include "atom.h"
+#include "comm.h"
+#include "error.h"
+#include "force.h"
+#include "neighbor.h"
+#include "update.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+using namespace LAMMPS_NS;
+using namespace FixConst;
+
+/* ---------------------------------------------------------------------- */
+
+FixKelvinBreakSeed::FixKelvinBreakSeed(LAMMPS *_lmp, int narg, char **arg) :
+    Fix(_lmp, narg, arg), axis(1), perp(0), line(0.0), start(0.0), speed(0.0), margin(3.0),
+    length(std::numeric_limits<double>::infinity()), tstart(0.0), released(0), t_release(-1.0),
+    front(0.0), tip_known(-1.0e300), ncut(0), bond(nullptr)
+{
+  if (narg < 7)
+    error->all(FLERR, "Fix kelvin/break/seed needs: fix ID group kelvin/break/seed axis line "
+                      "start speed [release D] [length L]");
+  if (strcmp(arg[3], "y") == 0) {
+    axis = 1;
+    perp = 0;
+  } else if (strcmp(arg[3], "x") == 0) {
+    axis = 0;
+    perp = 1;
+  } else {
+    error->all(FLERR, "Fix kelvin/break/seed: axis = {} is not allowed; use x or y", arg[3]);
+  }
+  line = utils::numeric(FLERR, arg[4], false, lmp);
+  start = utils::numeric(FLERR, arg[5], false, lmp);
+  speed = utils::numeric(FLERR, arg[6], false, lmp);
+  if (!(speed > 0.0))
+    error->all(FLERR, "Fix kelvin/break/seed: speed = {} is out of range; need speed > 0", arg[6]);
+
+  int iarg = 7;
+  while (iarg < narg) {
+    if (iarg + 1 >= narg) error->all(FLERR, "Fix kelvin/break/seed: keyword {} needs a value", arg[iarg]);
+    if (strcmp(arg[iarg], "release") == 0) {
+      margin = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      if (!(margin >= 0.0))
+        error->all(FLERR, "Fix kelvin/break/seed: release = {} is out of range; need D >= 0 (0: never)",
+                   arg[iarg + 1]);
+    } else if (strcmp(arg[iarg], "length") == 0) {
+      length = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      if (!(length > 0.0))
+        error->all(FLERR, "Fix kelvin/break/seed: length = {} is out of range; need L > 0",
+                   arg[iarg + 1]);
+    } else {
+      error->all(FLERR, "Fix kelvin/break/seed: unknown keyword {}; allowed: release, length", arg[iarg]);
+    }
+    iarg += 2;
+  }
+
+  vector_flag = 1;
+  size_vector = 5;
+  global_freq = 1;
+  extvector = 0;
+  restart_global = 1;
+  tstart = now();
+  front = start;
+}
+
+/* ---------------------------------------------------------------------- */
+
+int FixKelvinBreakSeed::setmask()
+{
+  return PRE_FORCE;
+}
+
+void FixKelvinBreakSeed::init()
+{
+  bond = dynamic_cast<BondKelvinBreak *>(force->bond);
+  if (!bond) error->all(FLERR, "Fix kelvin/break/seed requires bond style kelvin/break");
+}
+
+double FixKelvinBreakSeed::now() const
+{
+  return update->atime + (update->ntimestep - update->atimestep) * update->dt;
+}
+
+/* ---------------------------------------------------------------------- */
+
+double FixKelvinBreakSeed::tip()
+{
+  double mine = bond ? bond->max_broken[axis] : -1.0e300, all;
+  MPI_Allreduce(&mine, &all, 1, MPI_DOUBLE, MPI_MAX, world);
+  tip_known = std::max(tip_known, all);
+  return tip_known;
+}
+
+/* ----------------------------------------------------------------------
+   cut every intact bond that crosses the line behind the front; both ranks
+   holding a bond (newton_bond off) see the same coordinates and cut it alike
+------------------------------------------------------------------------- */
+
+void FixKelvinBreakSeed::cut()
+{
+  double **x = atom->x;
+  int **bondlist = neighbor->bondlist;
+  const int nbondlist = neighbor->nbondlist;
+  const int *mask = atom->mask;
+  int dim;
+  const double *r0 = (const double *) bond->extract("r0", dim);
+  bigint mine = 0;
+  for (int n = 0; n < nbondlist; n++) {
+    if (bondlist[n][2] <= 0) continue;
+    const int i1 = bondlist[n][0], i2 = bondlist[n][1];
+    if (!(mask[i1] & groupbit) || !(mask[i2] & groupbit)) continue;
+    if ((x[i1][perp] - line) * (x[i2][perp] - line) >= 0.0) continue;
+    if (0.5 * (x[i1][axis] + x[i2][axis]) >= front) continue;
+    double dx[3], rsq = 0.0;
+    for (int c = 0; c < 3; c++) {
+      dx[c] = x[i1][c] - x[i2][c];
+      rsq += dx[c] * dx[c];
+    }
+    const double r = sqrt(rsq);
+    // count once: where the lower-ID atom is owned (the event file's rule)
+    const int lo = (atom->tag[i1] < atom->tag[i2]) ? i1 : i2;
+    if (force->newton_bond || lo < atom->nlocal) mine++;
+    bond->break_bond(n, i1, i2, r, r - r0[bondlist[n][2]]);
+  }
+  bigint all = 0;
+  MPI_Allreduce(&mine, &all, 1, MPI_LMP_BIGINT, MPI_SUM, world);
+  ncut += all;
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixKelvinBreakSeed::setup_pre_force(int vflag)
+{
+  pre_force(vflag);
+}
+
+void FixKelvinBreakSeed::pre_force(int)
+{
+  if (released) return;
+  front = start + speed * (now() - tstart);
+  if (front >= start + length) {
+    front = start + length;
+    cut();
+    released = 2;
+    t_release = now();
+    return;
+  }
+  cut();
+  if (margin > 0.0 && tip() > front + margin) {
+    released = 1;
+    t_release = now();
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+double FixKelvinBreakSeed::compute_vector(int i)
+{
+  switch (i) {
+    case 0:
+      return front;
+    case 1:
+      return released;
+    case 2:
+      return tip();
+    case 3:
+      return t_release;
+    case 4:
+      return (double) ncut;
+    default:
+      return 0.0;
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+
+void FixKelvinBreakSeed::write_restart(FILE *fp)
+{
+  if (comm->me != 0) return;
+  // proc 0 only: the tip as last reduced (at the last output or cutting step)
+  double list[6] = {tstart, (double) released, t_release, front, (double) ncut, tip_known};
+  int size = sizeof(list);
+  fwrite(&size, sizeof(int), 1, fp);
+  fwrite(list, sizeof(double), 6, fp);
+}
+
+void FixKelvinBreakSeed::restart(char *buf)
+{
+  auto list = (double *) buf;
+  tstart = list[0];
+  released = (int) list[1];
+  t_release = list[2];
+  front = list[3];
+  ncut = (bigint) list[4];
+  tip_known = list[5];
+}
