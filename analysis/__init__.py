@@ -1,1 +1,50 @@
-"""Readers and analyses of viscocrack runs: crack tips, velocities, stress, energy."""
+"""Readers and analyses of viscocrack runs: crack tips, velocities, stress, energy.
+
+Modules
+-------
+readers
+    :func:`read_events` (broken-bond events), :func:`read_thermo` (LAMMPS log
+    thermo), :func:`universe` (MDAnalysis Universe of a data file + dump).
+tips
+    :func:`tip_history` (main tip s(t)), :func:`crack_tree`,
+    :func:`find_branches`, :func:`crack_path` (branches, side branches),
+    :func:`plot_crack` (the crack picture).
+velocity
+    :func:`tip_velocity` (v(t), v(s)), :func:`terminal_velocity` (with an
+    uncertainty), :func:`oscillation_amplitude`, :func:`to_c_R`, :func:`to_c_T`.
+
+Each module's docstring states its rules (branch and side-branch rule,
+smoothing, steady window, uncertainty). Lattice units: K = m = a = 1.
+"""
+
+from .readers import Events, read_events, read_thermo, read_thermo_runs, universe
+from .tips import (Branch, CrackPath, CrackTree, TipTrack, crack_path, crack_tree,
+                   find_branches, plot_crack, tip_history, tip_track)
+from .velocity import (Oscillation, TerminalVelocity, VelocityProfile, oscillation_amplitude,
+                       terminal_velocity, tip_velocity, to_c_R, to_c_T)
+
+__all__ = [
+    "Branch",
+    "CrackPath",
+    "CrackTree",
+    "Events",
+    "Oscillation",
+    "TerminalVelocity",
+    "TipTrack",
+    "VelocityProfile",
+    "crack_path",
+    "crack_tree",
+    "find_branches",
+    "oscillation_amplitude",
+    "plot_crack",
+    "read_events",
+    "read_thermo",
+    "read_thermo_runs",
+    "terminal_velocity",
+    "tip_history",
+    "tip_track",
+    "tip_velocity",
+    "to_c_R",
+    "to_c_T",
+    "universe",
+]

@@ -216,3 +216,18 @@ def test_needs_atom_style_bond(lmp):
     with pytest.raises(Exception) as err:
         lmp.command("bond_style kelvin/break")
     assert "Bond_style command when no bonds allowed" in str(err.value)
+
+
+@pytest.mark.parametrize("newton", ["on off", "on on"])
+def test_per_atom_books_sum_to_the_totals(lmp, tmp_path, newton):
+    """Heat map, broken-bond energy and broken counts per atom add up to the global books."""
+    thermal_lattice(lmp, tmp_path, T=0.03, eta0=0.3, dt=0.002, newton=newton)
+    lmp.command("compute kba all kelvin/break/atom")
+    lmp.command("dump d all custom 500 /dev/null c_kba[1]")
+    lmp.command("run 1000")
+    per_atom = np.array(lmp.numpy.extract_compute("kba", 1, 2))[:, :3]
+    d = books(lmp)
+    assert d[2] > 10
+    assert per_atom[:, 0].sum() == pytest.approx(d[0], rel=1e-12)
+    assert per_atom[:, 1].sum() == pytest.approx(d[1], rel=1e-12)
+    assert per_atom[:, 2].sum() == pytest.approx(2 * d[2], rel=1e-12)  # both atoms count a bond

@@ -6,6 +6,22 @@ import argparse
 import sys
 
 
+def CrackParamsDefaults():
+    from .scene import CrackParams
+
+    return CrackParams()
+
+
+def _print_summary(summary: dict) -> None:
+    keys = ("delta", "terminal_velocity_cR", "terminal_velocity_err_cR", "terminal_velocity_cT",
+            "branched", "n_tips", "broken_bonds", "energy_balance_residual", "wall_time_s",
+            "matom_steps_per_s", "run_dir")
+    for k in keys:
+        if k in summary:
+            v = summary[k]
+            print(f"  {k}: {v:.4g}" if isinstance(v, float) else f"  {k}: {v}")
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="viscocrack", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -14,7 +30,59 @@ def main(argv: list[str] | None = None) -> int:
     demo.add_argument("-o", "--output", default=None, help="run folder (default: runs/demo-<time>)")
     demo.add_argument("--np", type=int, default=1, help="MPI ranks (mpiexec -n NP)")
     demo.add_argument("--steps", type=int, default=None, help="time steps")
+    run = sub.add_parser("run", help="run the crack scene (default: the paper's 50 x 275 strip)")
+    d = CrackParamsDefaults()
+    run.add_argument("--W", type=int, default=d.W, help=f"nodes across the strip (default {d.W})")
+    run.add_argument("--L", type=int, default=d.L, help=f"nodes along the strip (default {d.L})")
+    run.add_argument("--eta0", type=float, default=d.eta0, help=f"dashpot constant (default {d.eta0})")
+    run.add_argument("--strain", type=float, default=d.strain,
+                     help=f"pre-strain eps_x of the strip (default {d.strain})")
+    run.add_argument("--u-th", type=float, default=d.u_th, help=f"breaking threshold (default {d.u_th})")
+    run.add_argument("--dt", type=float, default=d.dt, help=f"time step (default {d.dt})")
+    run.add_argument("--dt-force", action="store_true", help="run even if dt exceeds dt_crit")
+    run.add_argument("--tmax", type=float, default=d.tmax, help=f"time limit (default {d.tmax:g})")
+    run.add_argument("--seed-speed", type=float, default=d.seed_speed,
+                     help=f"speed of the seed cut (default {d.seed_speed})")
+    run.add_argument("--seed-length", type=float, default=None,
+                     help="stop cutting at this seed length (default: when the crack runs)")
+    run.add_argument("--break", dest="break_mode", choices=("both", "tension"), default="both")
+    run.add_argument("--dump-every", type=int, default=d.dump_every,
+                     help=f"atom dump cadence in steps, 0 for none (default {d.dump_every})")
+    run.add_argument("--np", type=int, default=1, help="MPI ranks (mpiexec -n NP)")
+    run.add_argument("-o", "--output", default=None, help="run folder (default: runs/crack-<time>)")
+    run.add_argument("-q", "--quiet", action="store_true", help="no progress line")
+    ana = sub.add_parser("analyze", help="regenerate pictures, summary and results.h5 of a run")
+    ana.add_argument("run_dir")
     args = parser.parse_args(argv)
+    if args.command == "run":
+        from .run import RunFailed, run_crack
+        from .scene import CrackParams
+
+        try:
+            params = CrackParams(W=args.W, L=args.L, eta0=args.eta0, strain=args.strain,
+                                 u_th=args.u_th, dt=args.dt, dt_force=args.dt_force,
+                                 tmax=args.tmax, seed_speed=args.seed_speed,
+                                 seed_length=args.seed_length, break_mode=args.break_mode,
+                                 dump_every=args.dump_every)
+        except ValueError as exc:
+            print(f"viscocrack run: {exc}", file=sys.stderr)
+            return 2
+        try:
+            summary = run_crack(params, args.output, np=args.np, progress=not args.quiet)
+        except RunFailed as exc:
+            print(f"viscocrack run: {exc}", file=sys.stderr)
+            return 1
+        _print_summary(summary)
+        return 0
+    if args.command == "analyze":
+        from .report import write_report
+
+        try:
+            _print_summary(write_report(args.run_dir))
+        except (FileNotFoundError, ValueError) as exc:
+            print(f"viscocrack analyze: {exc}", file=sys.stderr)
+            return 2
+        return 0
     if args.command == "demo":
         import time
 

@@ -1,0 +1,677 @@
+"""Readers of the files a viscocrack run writes.
+
+* :func:`read_events` -- the broken-bond event file of ``fix kelvin/break/events``;
+* :func:`read_thermo` -- the thermo blocks of a LAMMPS log file;
+* :func:`universe` -- an MDAnalysis ``Universe`` from the lattice data file
+  (atoms, bonds, atom types) and, optionally, a LAMMPS dump trajectory.
+
+Every reader only reads: nothing is ever written, moved or truncated. A missing
+file raises ``FileNotFoundError`` and a malformed one ``ValueError``; both
+messages name the file (and, for a bad row, its line number).
+
+Units are those of the run (lattice units: K = m = a = 1, time sqrt(m/K)).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+__all__ = [
+    "EVENT_COLUMNS",
+    "Events",
+    "read_events",
+    "read_thermo",
+    "read_thermo_runs",
+    "universe",
+    "DATA_ATOM_STYLE",
+]
+
+#: Columns of a ``fix kelvin/break/events`` row, in file order.
+EVENT_COLUMNS = ("step", "time", "id1", "id2", "x", "y", "z", "stretch")
+_INT_COLUMNS = ("step", "id1", "id2")
+
+#: MDAnalysis ``atom_style`` of the data files written by
+#: :func:`viscocrack.workflows.lattice.write_data` (LAMMPS ``atom_style bond``).
+DATA_ATOM_STYLE = "id resid type x y z"
+
+
+def _need_file(path, what):
+    """``Path(path)``, or FileNotFoundError naming the missing file."""
+    p = Path(os.fspath(path))
+    if not p.exists():
+        raise FileNotFoundError(f"{what} {str(p)!r} does not exist")
+    if not p.is_file():
+        raise FileNotFoundError(f"{what} {str(p)!r} is not a regular file")
+    return p
+
+
+# ---------------------------------------------------------------------------
+# broken-bond events
+# ---------------------------------------------------------------------------
+
+
+def _readonly(a, dtype):
+    a = np.array(a, dtype=dtype, copy=True).reshape(-1)
+    a.setflags(write=False)
+    return a
+
+
+@dataclass(frozen=True, eq=False)
+class Events:
+    """Broken-bond events, one entry per broken bond, in file order.
+
+    All arrays are read-only, one-dimensional and of the same length.
+
+    Attributes
+    ----------
+    step : numpy.ndarray of int64
+        Time step at which the bond broke.
+    time : numpy.ndarray of float64
+        Simulation time of the break (time units, sqrt(m/K) in lattice units).
+    id1, id2 : numpy.ndarray of int64
+        LAMMPS atom IDs of the two ends, ``id1 < id2``.
+    x, y, z : numpy.ndarray of float64
+        Bond midpoint at breaking (length units, a in lattice units).
+    stretch : numpy.ndarray of float64
+        ``r - r0`` at breaking (length units).
+    source : str or None
+        The file the events were read from, if any.
+    """
+
+    step: np.ndarray
+    time: np.ndarray
+    id1: np.ndarray
+    id2: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    z: np.ndarray
+    stretch: np.ndarray
+    source: str | None = field(default=None)
+
+    def __post_init__(self):
+        n = None
+        for name in EVENT_COLUMNS:
+            dtype = np.int64 if name in _INT_COLUMNS else np.float64
+            arr = _readonly(getattr(self, name), dtype)
+            if n is None:
+                n = arr.size
+            elif arr.size != n:
+                raise ValueError(
+                    f"Events.{name} has {arr.size} entries, but Events.step has {n}: "
+                    "every column needs one entry per broken bond"
+                )
+            object.__setattr__(self, name, arr)
+
+    def __len__(self) -> int:
+        return int(self.step.size)
+
+    @property
+    def xy(self) -> np.ndarray:
+        """Midpoints in the plane, shape (n, 2) (length units)."""
+        return np.column_stack([self.x, self.y])
+
+    def subset(self, index) -> Events:
+        """Events selected by a boolean mask or an index array (same order)."""
+        kw = {name: getattr(self, name)[index] for name in EVENT_COLUMNS}
+        return Events(**kw, source=self.source)
+
+    @classmethod
+    def empty(cls, source: str | None = None) -> Events:
+        """No events."""
+        return cls(*([()] * len(EVENT_COLUMNS)), source=source)
+
+
+_INT_RE = re.compile(r"[+-]?\d+\Z")
+
+
+def read_events(path: str | os.PathLike, *, drop_truncated: bool = False) -> Events:
+    """Read a broken-bond event file of ``fix kelvin/break/events``.
+
+    The file starts with '#' comment lines (the fix writes two: a title and the
+    column names ``step time id1 id2 x y z stretch``); every other non-blank
+    line is one broken bond: ``step time id1 id2 x y z stretch`` with integer
+    step and IDs, ``id1 < id2``, rows sorted by step. Blank lines and further
+    '#' lines are skipped. A file with only the header is valid (no bond
+    broke) and gives 0 events. The fix ends every row with a newline, so a
+    last row without one was cut off by an interrupted write (even if its
+    fields still parse: the last number may be cut short).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The event file.
+    drop_truncated : bool, default False
+        If True, drop a last row cut off by an interrupted write (no newline)
+        instead of raising, to analyse the events of a run that died. Every
+        other row must still be well formed.
+
+    Returns
+    -------
+    Events
+        Columns as numpy arrays; ``len(events)`` rows; ``events.source`` is
+        ``str(path)``.
+
+    Raises
+    ------
+    FileNotFoundError
+        The file does not exist (the message names it).
+    ValueError
+        The file is empty (no header: the run died before the fix opened it),
+        does not start with a '#' header, or a row is malformed: not 8
+        fields, a non-integer step or ID, a non-number, ``id1 >= id2``, or a
+        step smaller than the previous row's (rows not sorted), or the last
+        row is cut off (no newline, unless ``drop_truncated``). The message
+        names the file and the 1-based line number.
+    """
+    p = _need_file(path, "broken-bond event file")
+    text = p.read_text(encoding="utf-8", errors="replace")
+    where = str(p)
+    if not text.strip():
+        raise ValueError(
+            f"broken-bond event file {where!r} is empty: no '#' header line "
+            "(the run may have died before fix kelvin/break/events opened it)"
+        )
+    lines = text.splitlines()
+    first = next(i for i, ln in enumerate(lines) if ln.strip())
+    if not lines[first].lstrip().startswith("#"):
+        raise ValueError(
+            f"broken-bond event file {where!r}, line {first + 1}: expected the '#' "
+            "header of fix kelvin/break/events, found "
+            f"{lines[first][:60]!r}; is this an event file?"
+        )
+    ends_with_newline = text.endswith(("\n", "\r"))
+
+    cols = {name: [] for name in EVENT_COLUMNS}
+    last_step = None
+    for k, line in enumerate(lines):
+        s = line.strip()
+        if not s or s.startswith("#"):
+            continue
+        lineno = k + 1
+        cut_off = k == len(lines) - 1 and not ends_with_newline
+
+        def bad(why):
+            return ValueError(
+                f"broken-bond event file {where!r}, line {lineno}: {why}; "
+                f"need 8 fields 'step time id1 id2 x y z stretch', got {s[:80]!r}"
+            )
+
+        if cut_off:
+            if drop_truncated:
+                break
+            raise bad("the last row has no newline: the file looks truncated (an "
+                      "interrupted write?); read_events(..., drop_truncated=True) "
+                      "drops it")
+        tok = s.split()
+        if len(tok) != 8:
+            raise bad(f"{len(tok)} fields instead of 8")
+        for name in _INT_COLUMNS:
+            t = tok[EVENT_COLUMNS.index(name)]
+            if not _INT_RE.match(t):
+                raise bad(f"{name} = {t!r} is not an integer")
+        try:
+            vals = [float(t) for t in tok]
+        except ValueError:
+            raise bad("a field is not a number") from None
+        step, id1, id2 = int(tok[0]), int(tok[2]), int(tok[3])
+        if not id1 < id2:
+            raise bad(f"id1 = {id1} is not smaller than id2 = {id2}")
+        if last_step is not None and step < last_step:
+            raise bad(f"step {step} after step {last_step}: rows are not sorted by step")
+        if not all(math.isfinite(v) for v in vals[1:2] + vals[4:]):
+            raise bad("time, position or stretch is not finite")
+        last_step = step
+        cols["step"].append(step)
+        cols["id1"].append(id1)
+        cols["id2"].append(id2)
+        for name in ("time", "x", "y", "z", "stretch"):
+            cols[name].append(vals[EVENT_COLUMNS.index(name)])
+    return Events(**cols, source=where)
+
+
+# ---------------------------------------------------------------------------
+# thermo from a LAMMPS log
+# ---------------------------------------------------------------------------
+
+_INT_THERMO = ("Step", "Elapsed", "Elaplong")
+
+
+def _is_number(tok):
+    try:
+        float(tok)
+    except ValueError:
+        return False
+    return True
+
+
+def read_thermo_runs(logfile: str | os.PathLike) -> list[dict[str, np.ndarray]]:
+    """The thermo blocks of a LAMMPS log file, one dict per run.
+
+    A block is what LAMMPS prints between the line "Per MPI rank memory
+    allocation ..." and "Loop time of ..." for ``thermo_style one`` or
+    ``custom`` (the default ``thermo_modify line one``): a header line of
+    column names, then rows of numbers. Within a block, lines that are not a
+    complete row are skipped: ``WARNING:`` lines and other messages, and a
+    last line cut off by an interrupted run (a row is complete when it has
+    one number per column and ends with a newline). A block with no
+    "Loop time" line (a run interrupted mid-block) keeps its complete rows.
+
+    Parameters
+    ----------
+    logfile : str or os.PathLike
+        A LAMMPS log file (``-log`` or ``log`` command, or captured screen
+        output).
+
+    Returns
+    -------
+    list of dict
+        One dict per block that has at least a header, in file order:
+        column name (as in the header, e.g. ``"Step"``, ``"KinEng"``,
+        ``"c_kb[1]"``) -> numpy array. ``Step``, ``Elapsed`` and
+        ``Elaplong`` are int64, everything else float64.
+
+    Raises
+    ------
+    FileNotFoundError
+        The log file does not exist.
+    ValueError
+        The log has no thermo block at all, or uses ``thermo_style multi``
+        or ``yaml`` / ``thermo_modify line multi|yaml`` (not supported).
+    """
+    p = _need_file(logfile, "LAMMPS log file")
+    text = p.read_text(encoding="utf-8", errors="replace")
+    lines = text.splitlines()
+    complete = len(lines) if text.endswith(("\n", "\r")) else len(lines) - 1
+
+    blocks = []
+    header = None
+    rows = []
+    expect_header = False
+    for k, line in enumerate(lines):
+        s = line.strip()
+        if s.startswith("Per MPI rank memory allocation"):
+            if header is not None:
+                blocks.append((header, rows))
+            header, rows, expect_header = None, [], True
+            continue
+        if expect_header:
+            if not s or s.startswith(("WARNING", "For more information")):
+                continue
+            if s.startswith("---") or s.startswith("keywords:"):
+                raise ValueError(
+                    f"LAMMPS log file {str(p)!r}, line {k + 1}: thermo output in "
+                    "multi or yaml format is not supported; use thermo_style "
+                    "custom with thermo_modify line one"
+                )
+            tok = s.split()
+            if any(_is_number(t) for t in tok):
+                raise ValueError(
+                    f"LAMMPS log file {str(p)!r}, line {k + 1}: expected a thermo "
+                    f"header of column names, got {s[:80]!r}"
+                )
+            header, expect_header = tok, False
+            continue
+        if header is None:
+            continue
+        if s.startswith("Loop time of"):
+            blocks.append((header, rows))
+            header, rows = None, []
+            continue
+        tok = s.split()
+        if k < complete and len(tok) == len(header) and all(_is_number(t) for t in tok):
+            rows.append(tok)
+    if header is not None:
+        blocks.append((header, rows))
+    if not blocks:
+        raise ValueError(
+            f"LAMMPS log file {str(p)!r} has no thermo block (no 'Per MPI rank "
+            "memory allocation' line followed by a header): no run started?"
+        )
+
+    out = []
+    for header, rows in blocks:
+        table = np.array(rows, dtype=object).reshape(len(rows), len(header))
+        d = {}
+        for c, name in enumerate(header):
+            col = table[:, c]
+            if name in _INT_THERMO:
+                d[name] = np.array([int(float(v)) for v in col], dtype=np.int64)
+            else:
+                d[name] = np.array([float(v) for v in col], dtype=np.float64)
+        out.append(d)
+    return out
+
+
+def read_thermo(logfile: str | os.PathLike) -> dict[str, np.ndarray]:
+    """Thermo output of a LAMMPS log: all blocks of all runs, concatenated.
+
+    See :func:`read_thermo_runs` for what counts as a block and a row. Rows
+    are concatenated in file order. Consecutive ``run`` commands each print
+    their first step, so the last step of one run and the first of the next
+    appear twice (the step where they meet). Blocks with different columns
+    are aligned by column name; a column missing from a block is NaN there
+    (and then stored as float64, even for ``Step``).
+
+    Parameters
+    ----------
+    logfile : str or os.PathLike
+        A LAMMPS log file.
+
+    Returns
+    -------
+    dict of str to numpy.ndarray
+        Column name -> values, all of the same length.
+
+    Raises
+    ------
+    FileNotFoundError, ValueError
+        As :func:`read_thermo_runs`.
+    """
+    runs = read_thermo_runs(logfile)
+    names = []
+    for r in runs:
+        names += [n for n in r if n not in names]
+    out = {}
+    for n in names:
+        parts = []
+        for r in runs:
+            length = len(next(iter(r.values())))
+            parts.append(r[n] if n in r else np.full(length, np.nan))
+        if all(n in r for r in runs):
+            out[n] = np.concatenate(parts)
+        else:
+            out[n] = np.concatenate([np.asarray(q, dtype=float) for q in parts])
+    return out
+
+
+# ---------------------------------------------------------------------------
+# MDAnalysis Universe
+# ---------------------------------------------------------------------------
+
+
+def _dump_columns(path):
+    """Column names of the first ``ITEM: ATOMS`` line of a dump, and its box lo."""
+    with open(path, encoding="utf-8", errors="replace") as fh:
+        head = [fh.readline() for _ in range(9)]
+    if not head[0].startswith("ITEM: TIMESTEP"):
+        raise ValueError(
+            f"LAMMPS dump file {str(path)!r} does not start with 'ITEM: TIMESTEP': "
+            "need a text dump (dump atom or dump custom)"
+        )
+    if not head[8].startswith("ITEM: ATOMS"):
+        raise ValueError(
+            f"LAMMPS dump file {str(path)!r}: line 9 is not 'ITEM: ATOMS ...' "
+            "(truncated first frame, or a triclinic/unsupported header?)"
+        )
+    return head[8].split()[2:]
+
+
+def _box_origin(bound_lines):
+    """Box lower corner from the three lines after ``ITEM: BOX BOUNDS``, as
+    MDAnalysis's LAMMPSDUMP reader computes it (triclinic bounds included)."""
+    rows = [[float(v) for v in ln.split()] for ln in bound_lines]
+    if all(len(r) >= 3 for r in rows):          # xlo_bound xhi_bound xy, ...
+        xy, xz, yz = rows[0][2], rows[1][2], rows[2][2]
+        return [rows[0][0] - min(0.0, xy, xz, xy + xz), rows[1][0] - min(0.0, yz),
+                rows[2][0]]
+    return [r[0] for r in rows]
+
+
+def _frame_origins(path, n_frames):
+    """Box lower corner (xlo, ylo, zlo) of the first ``n_frames`` frames of a dump."""
+    origins = []
+    with open(path, encoding="utf-8", errors="replace") as fh:
+        for line in fh:
+            if line.startswith("ITEM: BOX BOUNDS"):
+                origins.append(_box_origin([fh.readline() for _ in range(3)]))
+                if len(origins) == n_frames:
+                    break
+    return np.array(origins, dtype=float).reshape(-1, 3)
+
+
+class _ShiftToLammpsOrigin:
+    """Undo MDAnalysis's shift of dump positions to the box corner.
+
+    MDAnalysis's LAMMPSDUMP reader subtracts (xlo, ylo, zlo) of each frame from
+    the positions; this transformation adds it back, so positions are in the
+    run's (and the data file's, and the event file's) coordinates.
+    """
+
+    parallelizable = True
+
+    def __init__(self, origins):
+        self.origins = origins
+
+    def __call__(self, ts):
+        ts.positions = ts.positions + self.origins[ts.frame].astype(ts.positions.dtype)
+        return ts
+
+
+def _memory_dump(path, n_atoms_data, additional_columns=None):
+    """Read a 2D custom dump (x y, no z) into arrays for MDAnalysis's MemoryReader.
+
+    Returns positions (frames, atoms, 3), velocities or None, dimensions
+    (frames, 6), steps and a dict of extra per-atom columns (frames, atoms).
+    Frames are sorted by atom ID; a truncated last frame is dropped.
+    """
+    frames, vels, dims, steps, extra = [], [], [], [], {}
+    with open(path, encoding="utf-8", errors="replace") as fh:
+        text = fh.read()
+    lines = text.splitlines()
+    ends_with_newline = text.endswith(("\n", "\r"))
+    known = {"id", "type", "x", "y", "z", "vx", "vy", "vz", "fx", "fy", "fz"}
+    k = 0
+    cols = []
+    while k < len(lines):
+        if not lines[k].strip():
+            k += 1
+            continue
+        try:
+            if not lines[k].startswith("ITEM: TIMESTEP"):
+                raise ValueError("expected 'ITEM: TIMESTEP'")
+            step = int(lines[k + 1])
+            n = int(lines[k + 3])
+            box = [lines[k + 5 + d] for d in range(3)]
+            lo = np.array(_box_origin(box))
+            hi = np.array([float(ln.split()[1]) for ln in box])
+            cols = lines[k + 8].split()[2:]
+            body = lines[k + 9 : k + 9 + n]
+            if len(body) < n or (k + 9 + n == len(lines) and not ends_with_newline):
+                break  # truncated last frame: keep the complete ones
+            table = np.array([r.split() for r in body], dtype=float)
+        except IndexError:
+            break      # truncated inside the frame header
+        except ValueError as exc:
+            raise ValueError(
+                f"LAMMPS dump file {str(path)!r}, line {k + 1}: malformed frame ({exc})"
+            ) from None
+        if table.shape != (n, len(cols)):
+            raise ValueError(
+                f"LAMMPS dump file {str(path)!r}, frame at line {k + 1}: rows do not "
+                f"all have {len(cols)} columns"
+            )
+        if n != n_atoms_data:
+            raise ValueError(
+                f"LAMMPS dump file {str(path)!r}, frame at line {k + 1}: {n} atoms, "
+                f"but the data file has {n_atoms_data}"
+            )
+        c = {name: i for i, name in enumerate(cols)}
+        t = table[np.argsort(table[:, c["id"]], kind="stable")]
+        pos = np.zeros((n, 3))
+        vel = np.zeros((n, 3))
+        for d, name in enumerate("xyz"):
+            if name in c:
+                pos[:, d] = t[:, c[name]]
+            if "v" + name in c:
+                vel[:, d] = t[:, c["v" + name]]
+        frames.append(pos)
+        vels.append(vel)
+        dims.append([*(hi - lo), 90.0, 90.0, 90.0])
+        steps.append(step)
+        if additional_columns is True:
+            keys = [name for name in cols if name not in known]
+        else:
+            keys = [name for name in (additional_columns or ()) if name in c]
+        for key in keys:
+            extra.setdefault(key, []).append(t[:, c[key]])
+        k += 9 + n
+    if not frames:
+        raise ValueError(f"LAMMPS dump file {str(path)!r} has no complete frame")
+    has_v = any(name in cols for name in ("vx", "vy", "vz"))
+    return (np.array(frames), (np.array(vels) if has_v else None), np.array(dims),
+            np.array(steps, dtype=np.int64), {key: np.array(v) for key, v in extra.items()})
+
+
+def universe(data, dump=None, *, dt=1.0, atom_style=DATA_ATOM_STYLE,
+             additional_columns=None, **kwargs):
+    """An MDAnalysis ``Universe`` of a lattice, optionally with its trajectory.
+
+    The topology (atom IDs, types 1..5 -- bulk, left grip, right grip,
+    bottom edge, top edge --, masses and bonds) and the first coordinates come
+    from the LAMMPS data file, read with ``format="DATA"`` and
+    ``atom_style="id resid type x y z"`` (the layout of LAMMPS ``atom_style
+    bond``, as written by :func:`viscocrack.workflows.lattice.write_data`).
+    ``u.bonds`` are the bonds of the data file, i.e. the intact lattice.
+
+    A dump with ``x y z`` columns is read by MDAnalysis's ``LAMMPSDUMP``
+    reader (``Universe(data, dump, format="LAMMPSDUMP")``). A 2D custom dump
+    without ``z`` (e.g. ``id type x y vx vy``), which that reader refuses, is
+    read here into MDAnalysis's in-memory reader with z = 0 and vz = 0 (a
+    truncated last frame is dropped). Either way atoms are ordered by ID;
+    positions are in the run's coordinates (MDAnalysis's shift of dump
+    positions to the box corner is undone, so they match the data file and
+    the broken-bond events); ``ts.data["step"]`` is the time step and
+    ``ts.time = step * dt``; no unit conversion is done (LAMMPS ``units lj``).
+
+    Parameters
+    ----------
+    data : str or os.PathLike
+        LAMMPS data file with Atoms and Bonds sections.
+    dump : str or os.PathLike, optional
+        LAMMPS text dump (``dump atom`` or ``dump custom`` with an ``id``
+        column), all frames with every atom.
+    dt : float, default 1.0
+        The run's time step (time units), so that ``ts.time`` is the
+        simulation time.
+    atom_style : str, default ``"id resid type x y z"``
+        Column layout of the data file's Atoms section, for MDAnalysis.
+    additional_columns : True or list of str, optional
+        Further per-atom dump columns (e.g. ``["c_s[1]", "c_s[2]"]`` for a
+        per-atom stress, or True for all) to put in ``ts.data[name]``, as
+        MDAnalysis's ``additional_columns`` (for 2D dumps too).
+    **kwargs
+        Passed to MDAnalysis's ``LAMMPSDUMP`` reader (dumps with z only).
+
+    Returns
+    -------
+    MDAnalysis.Universe
+
+    Raises
+    ------
+    FileNotFoundError
+        The data file or the dump does not exist (the message names it).
+    ValueError
+        A file that cannot be parsed (the message names it and says why).
+    """
+    import MDAnalysis as mda
+
+    data = _need_file(data, "LAMMPS data file")
+    if dump is not None:
+        dump = _need_file(dump, "LAMMPS dump file")
+
+    try:
+        topo = mda.Universe(str(data), format="DATA", topology_format="DATA",
+                            atom_style=atom_style)
+    except Exception as exc:
+        raise ValueError(
+            f"LAMMPS data file {str(data)!r} could not be read as atom_style "
+            f"{atom_style!r} with bonds: {exc}"
+        ) from exc
+    if dump is None:
+        return topo
+
+    cols = _dump_columns(dump)
+    if "id" not in cols:
+        raise ValueError(f"LAMMPS dump file {str(dump)!r} has no 'id' column (need one "
+                         "to match atoms to the data file)")
+    if all(c in cols for c in "xyz"):
+        try:
+            u = mda.Universe(str(data), str(dump), topology_format="DATA",
+                             format="LAMMPSDUMP", atom_style=atom_style, dt=dt,
+                             additional_columns=additional_columns, **kwargs)
+            n_frames = u.trajectory.n_frames
+        except Exception as exc:
+            raise ValueError(
+                f"LAMMPS dump file {str(dump)!r} could not be read with the data "
+                f"file {str(data)!r}: {exc}"
+            ) from exc
+        if n_frames == 0:
+            raise ValueError(f"LAMMPS dump file {str(dump)!r} has no complete frame")
+        origins = _frame_origins(dump, n_frames)
+        u.trajectory.add_transformations(_ShiftToLammpsOrigin(origins))
+        return u
+
+    if kwargs:
+        raise TypeError(f"universe(): {sorted(kwargs)} apply to MDAnalysis's LAMMPSDUMP "
+                        f"reader only, but {str(dump)!r} is a 2D dump (no z column)")
+    if not all(c in cols for c in "xy"):
+        raise ValueError(
+            f"LAMMPS dump file {str(dump)!r} has columns {cols}: need unscaled "
+            "x y (and optionally z) positions"
+        )
+    pos, vel, dims, steps, extra = _memory_dump(dump, topo.atoms.n_atoms, additional_columns)
+    u = topo.copy()
+    u.load_new(pos, format=_dump_memory_reader(), velocities=vel, dimensions=dims,
+               steps=steps, step_dt=float(dt), extra=extra)
+    return u
+
+
+_DUMP_MEMORY_READER = None
+
+
+def _dump_memory_reader():
+    """MDAnalysis MemoryReader that gives each frame its dump step and time.
+
+    Made on first use (MDAnalysis is imported lazily). It defines no
+    ``format``, so it is not registered with MDAnalysis and replaces nothing.
+    """
+    global _DUMP_MEMORY_READER
+    if _DUMP_MEMORY_READER is None:
+        from MDAnalysis.coordinates.memory import MemoryReader
+
+        class DumpMemoryReader(MemoryReader):
+            """In-memory frames of a 2D LAMMPS dump: ``ts.data['step']`` is the
+            dump's time step, ``ts.time = step * step_dt`` and the extra
+            per-atom columns are in ``ts.data``."""
+
+            def __init__(self, coordinate_array, steps=None, step_dt=1.0, extra=None,
+                         **kwargs):
+                self._steps = steps
+                self._step_dt = step_dt
+                self._extra = extra or {}
+                super().__init__(coordinate_array, **kwargs)
+
+            def _read_next_timestep(self, ts=None):
+                ts = super()._read_next_timestep(ts)
+                f = ts.frame
+                if self._steps is not None:
+                    ts.data["step"] = int(self._steps[f])
+                    ts.time = float(self._steps[f]) * self._step_dt
+                for key, arr in self._extra.items():
+                    ts.data[key] = arr[f].copy()
+                return ts
+
+            def copy(self):
+                new = super().copy()
+                new._steps, new._step_dt, new._extra = self._steps, self._step_dt, self._extra
+                new[self.ts.frame]
+                return new
+
+        _DUMP_MEMORY_READER = DumpMemoryReader
+    return _DUMP_MEMORY_READER

@@ -1,0 +1,177 @@
+"""Running the crack scene: data file, LAMMPS (one process or ``mpiexec -n N``), live
+progress, and the run folder with its pictures, summary and HDF5 results."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import pathlib
+import signal
+import subprocess
+import sys
+import time
+
+from . import lammps_env
+from .demo import deck_path
+from .lattice import build_strip, write_data
+from .scene import CrackParams
+
+__all__ = ["run_crack", "new_run_dir", "RunFailed"]
+
+THERMO_COLUMNS = ("Step", "Time", "KinEng", "E_bond", "c_kb[1]", "c_kb[2]", "c_kb[3]",
+                  "f_seed[1]", "f_seed[2]", "v_tip", "CPULeft")
+
+
+class RunFailed(RuntimeError):
+    """LAMMPS stopped with an error; the files written so far are kept."""
+
+
+def new_run_dir(base: str | os.PathLike = "runs", prefix: str = "crack") -> pathlib.Path:
+    """A fresh folder ``base/prefix-YYYYmmdd-HHMMSS[-n]``."""
+    base = pathlib.Path(base)
+    stamp = time.strftime("%Y%m%d-%H%M%S")
+    for n in range(1000):
+        path = base / (f"{prefix}-{stamp}" + (f"-{n}" if n else ""))
+        try:
+            path.mkdir(parents=True)
+            return path
+        except FileExistsError:
+            continue
+    raise RuntimeError(f"could not make a new run folder under {base}")
+
+
+class _Progress:
+    """One status line: time, tip position against the strip, broken bonds, time left.
+
+    The time left is estimated from the tip's advance per wall second over the last
+    part of the run (the crack is what decides when the run ends); before the crack
+    moves, from LAMMPS's own estimate for the time limit."""
+
+    def __init__(self, length: float, y0: float, stream=sys.stderr):
+        self.length, self.y0, self.stream = length, y0, stream
+        self.tty = stream.isatty()
+        self.hist: list[tuple[float, float]] = []
+        self.t0 = time.perf_counter()
+        self.last_print = 0.0
+
+    def update(self, row: dict) -> None:
+        now = time.perf_counter() - self.t0
+        crack = max(0.0, row["v_tip"] - self.y0) if row["v_tip"] > -1e299 else 0.0
+        self.hist.append((now, crack))
+        eta = row["CPULeft"]
+        back = [h for h in self.hist if h[0] >= now - 10.0]
+        if len(back) > 2 and back[-1][1] > back[0][1]:
+            rate = (back[-1][1] - back[0][1]) / (back[-1][0] - back[0][0] + 1e-9)
+            eta = min(eta, (self.length - crack) / rate)
+        frac = min(1.0, crack / self.length)
+        bar = "#" * int(30 * frac) + "-" * (30 - int(30 * frac))
+        msg = (f"[{bar}] crack {crack:6.1f}/{self.length:.0f} a  t = {row['Time']:8.1f}  "
+               f"broken {int(row['c_kb[3]']):6d}  left ~{eta:5.0f} s")
+        if self.tty:
+            print("\r" + msg, end="", file=self.stream, flush=True)
+        elif now - self.last_print > 5.0:
+            print(msg, file=self.stream, flush=True)
+            self.last_print = now
+
+    def close(self) -> None:
+        if self.tty:
+            print(file=self.stream)
+
+
+def _parse_thermo(line: str) -> dict | None:
+    parts = line.split()
+    if len(parts) != len(THERMO_COLUMNS):
+        return None
+    try:
+        return dict(zip(THERMO_COLUMNS, map(float, parts)))
+    except ValueError:
+        return None
+
+
+def run_crack(params: CrackParams, outdir: str | os.PathLike | None = None, *, np: int = 1,
+              progress: bool = True, analyze: bool = True) -> dict:
+    """Run the crack scene and write the run folder.
+
+    Parameters
+    ----------
+    params : CrackParams
+        The scene (validated: bad values raised before anything is written).
+    outdir : path, optional
+        Run folder; default a new folder under ``./runs/``.
+    np : int
+        MPI ranks; > 1 runs ``mpiexec -n np lmp``.
+    progress : bool
+        Show the status line on stderr.
+    analyze : bool
+        Write crack.png, velocity.png, summary.json and results.h5 afterwards.
+
+    Returns
+    -------
+    dict
+        The summary (also in ``summary.json``).
+    """
+    if np < 1:
+        raise ValueError(f"np = {np} is out of range: need np >= 1")
+    out = pathlib.Path(outdir) if outdir is not None else new_run_dir()
+    out.mkdir(parents=True, exist_ok=True)
+    strip = build_strip(params.strip_params())
+    write_data(strip, out / "strip.data")
+    (out / "params.json").write_text(json.dumps(params.as_dict(), indent=2) + "\n")
+
+    cmd = [lammps_env.lmp_executable(), "-in", str(deck_path("in.crack.lmp")),
+           "-log", "log.lammps", "-nocite", "-var", "data", "strip.data"]
+    for k, v in params.deck_vars().items():
+        cmd += ["-var", k, v]
+    if np > 1:
+        cmd = [lammps_env.mpiexec(), "-n", str(np)] + cmd
+    if params.dt_force and params.dt > params.dt_crit:
+        print(f"WARNING: dt = {params.dt} exceeds dt_crit = {params.dt_crit:.4f}; running anyway "
+              "(dt_force)", file=sys.stderr)
+
+    y_edges = strip.positions[:, 1]
+    bar = _Progress(float(y_edges.max() - y_edges.min()), float(y_edges.min())) if progress else None
+    t0 = time.perf_counter()
+    with open(out / "lammps.out", "w") as screen:
+        proc = subprocess.Popen(cmd, cwd=out, env=lammps_env.lammps_environment(),
+                                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                                bufsize=1)
+        try:
+            for line in proc.stdout:
+                screen.write(line)
+                row = _parse_thermo(line)
+                if row is not None and bar is not None:
+                    bar.update(row)
+            rc = proc.wait()
+        except KeyboardInterrupt:
+            proc.send_signal(signal.SIGINT)
+            proc.wait()
+            raise
+        finally:
+            if bar is not None:
+                bar.close()
+    wall = time.perf_counter() - t0
+    if rc != 0:
+        tail = (out / "lammps.out").read_text().splitlines()[-5:]
+        raise RunFailed(f"LAMMPS exited with {rc}; files kept in {out}:\n" + "\n".join(tail))
+
+    steps = _last_step(out / "log.lammps")
+    run_info = {"wall_time_s": wall, "steps": steps, "n_atoms": strip.n_atoms, "np": np,
+                "matom_steps_per_s": strip.n_atoms * steps / wall / 1e6 if wall > 0 else math.nan}
+    (out / "run.json").write_text(json.dumps(run_info, indent=2) + "\n")
+    if not analyze:
+        return run_info
+    from .report import write_report
+
+    summary = write_report(out)
+    summary["run_dir"] = str(out)
+    return summary
+
+
+def _last_step(log: pathlib.Path) -> int:
+    last = 0
+    for line in log.read_text().splitlines():
+        row = _parse_thermo(line)
+        if row is not None:
+            last = int(row["Step"])
+    return last
