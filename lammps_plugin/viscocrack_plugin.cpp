@@ -17,6 +17,7 @@
 #include "fix_kelvin_break_events.h"
 #include "fix_kelvin_break_seed.h"
 #include "fix_heun.h"
+#include "fix_kelvin_noise.h"
 
 #include "library.h"
 
@@ -90,6 +91,11 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   p.name = "heun";
   p.info = "viscocrack Heun (explicit trapezoid) integrator";
   p.creator.v2 = (lammpsplugin_factory2 *) &fix_creator<FixViscocrackHeun>;
+  reg(&p, lmp);
+
+  p.name = "kelvin/noise";
+  p.info = "viscocrack random force per node (the paper's thermal noise)";
+  p.creator.v2 = (lammpsplugin_factory2 *) &fix_creator<FixKelvinNoise>;
   reg(&p, lmp);
 
   p.style = "compute";

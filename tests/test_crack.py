@@ -143,4 +143,4 @@ def test_deck_refuses_bad_dt(tmp_path):
                            "-var", "dt", "0.4", "-log", "none"], cwd=tmp_path,
                           capture_output=True, text=True, env=lammps_env.lammps_environment())
     assert proc.returncode != 0
-    assert "ERROR: dt = 0.4 exceeds the velocity-Verlet stability limit dt_crit = 0.2910" in proc.stdout
+    assert "ERROR: dt = 0.4 exceeds the verlet stability limit dt_crit = 0.2910" in proc.stdout

@@ -46,6 +46,12 @@ def main(argv: list[str] | None = None) -> int:
     run.add_argument("--seed-length", type=float, default=None,
                      help="stop cutting at this seed length (default: when the crack runs)")
     run.add_argument("--break", dest="break_mode", choices=("both", "tension"), default="both")
+    run.add_argument("--integrator", choices=("verlet", "heun"), default=d.integrator,
+                     help="verlet (LAMMPS fix nve) or heun (the paper's, 2 force evaluations/step)")
+    run.add_argument("--noise-xi", type=float, default=d.noise_xi,
+                     help="noise amplitude xi: <g.g> = xi T per step (default 0: none)")
+    run.add_argument("--noise-T", type=float, default=d.noise_T, help=f"noise temperature (default {d.noise_T:g})")
+    run.add_argument("--noise-seed", type=int, default=d.noise_seed, help="noise seed")
     run.add_argument("--dump-every", type=int, default=d.dump_every,
                      help=f"atom dump cadence in steps, 0 for none (default {d.dump_every})")
     run.add_argument("--np", type=int, default=1, help="MPI ranks (mpiexec -n NP)")
@@ -63,7 +69,9 @@ def main(argv: list[str] | None = None) -> int:
                                  u_th=args.u_th, dt=args.dt, dt_force=args.dt_force,
                                  tmax=args.tmax, seed_speed=args.seed_speed,
                                  seed_length=args.seed_length, break_mode=args.break_mode,
-                                 dump_every=args.dump_every)
+                                 dump_every=args.dump_every, integrator=args.integrator,
+                                 noise_xi=args.noise_xi, noise_T=args.noise_T,
+                                 noise_seed=args.noise_seed)
         except ValueError as exc:
             print(f"viscocrack run: {exc}", file=sys.stderr)
             return 2

@@ -37,18 +37,22 @@ def energy_books(thermo: dict) -> dict:
     """Energy terms over time from the crack deck's thermo columns.
 
     Returns time, kinetic, elastic, dissipated, broken (energy carried away by broken
-    bonds), total = their sum, released = elastic(0) - elastic(t) and the relative
-    residual max |total - total(0)| / max(released) (the grips are fixed: no work).
+    bonds), noise_work (work of the random force), total = kinetic + elastic +
+    dissipated + broken - noise_work (constant: the grips are fixed and do no work),
+    released = elastic(0) - elastic(t) and the relative residual
+    max |total - total(0)| / max(released).
     """
     t = thermo["Time"]
     ke, pe = thermo["KinEng"], thermo["E_bond"]
     diss, brk = thermo["c_kb[1]"], thermo["c_kb[2]"]
-    total = ke + pe + diss + brk
+    noise = thermo.get("v_wnoise", np.zeros_like(t))
+    total = ke + pe + diss + brk - noise
     released = pe[0] - pe
     scale = float(np.max(released)) if len(released) else 0.0
     resid = float(np.max(np.abs(total - total[0])) / scale) if scale > 0 else math.nan
     return {"time": t, "kinetic": ke, "elastic": pe, "dissipated": diss, "broken": brk,
-            "n_broken": thermo["c_kb[3]"], "total": total, "released": released,
+            "noise_work": noise, "n_broken": thermo["c_kb[3]"], "total": total,
+            "released": released,
             "residual": resid}
 
 
@@ -211,8 +215,8 @@ def _write_h5(out, params, run, events, tips, vel, books, summary):
             g.attrs["terminal"] = summary["terminal_velocity"] if summary["terminal_velocity"] is not None else np.nan
             g.attrs["terminal_err_cR"] = summary["terminal_velocity_err_cR"] if summary["terminal_velocity_err_cR"] is not None else np.nan
             g = h5.create_group("energy")
-            for k in ("time", "kinetic", "elastic", "dissipated", "broken", "n_broken", "total",
-                      "released"):
+            for k in ("time", "kinetic", "elastic", "dissipated", "broken", "noise_work",
+                      "n_broken", "total", "released"):
                 g.create_dataset(k, data=books[k])
             g.attrs["residual"] = books["residual"]
 

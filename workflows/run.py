@@ -20,7 +20,7 @@ from .scene import CrackParams
 __all__ = ["run_crack", "new_run_dir", "RunFailed"]
 
 THERMO_COLUMNS = ("Step", "Time", "KinEng", "E_bond", "c_kb[1]", "c_kb[2]", "c_kb[3]",
-                  "f_seed[1]", "f_seed[2]", "v_tip", "CPULeft")
+                  "f_seed[1]", "f_seed[2]", "v_tip", "v_wnoise", "CPULeft")
 
 
 class RunFailed(RuntimeError):

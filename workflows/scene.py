@@ -55,7 +55,8 @@ class CrackParams:
     dt : float
         Time step [sqrt(m/K)], 0 < dt <= the stability limit of the integrator.
     integrator : str
-        "verlet" (LAMMPS fix nve).
+        "verlet" (LAMMPS fix nve) or "heun" (fix heun, the paper's method: two force
+        evaluations per step).
     seed_speed : float
         Speed of the seed cut [a / sqrt(m/K)], 0 < seed_speed < c_T / 2.
     seed_release : float
@@ -74,6 +75,14 @@ class CrackParams:
         Output cadences [steps]; dump_every = 0 writes no atom dumps.
     dt_force : bool
         Run even if dt exceeds the stability limit (a warning is printed).
+    noise_xi, noise_T : float
+        The paper's random force per node: <g_i . g_i> = noise_xi * noise_T, new every
+        step ("step") or per unit time ("white": noise_xi * noise_T / dt per step);
+        noise_xi = 0 switches it off.
+    noise_seed : int
+        Seed of the noise; the same seed gives the same run on any rank count.
+    noise_kind : str
+        "step" (the paper's correlation, per time step) or "white".
     """
 
     W: int = 50
@@ -96,6 +105,10 @@ class CrackParams:
     events_every: int = 200
     restart_every: int = 10000
     dt_force: bool = False
+    noise_xi: float = 0.0
+    noise_T: float = 100.0
+    noise_seed: int = 20001
+    noise_kind: str = "step"
 
     def __post_init__(self):
         _check("W", self.W, isinstance(self.W, int) and self.W >= 4, "an integer W >= 4")
@@ -105,7 +118,14 @@ class CrackParams:
         _check("u_th", self.u_th, self.u_th > 0, "u_th > 0")
         _check("K", self.K, self.K > 0, "K > 0")
         _check("dt", self.dt, self.dt > 0, "dt > 0")
-        _check("integrator", self.integrator, self.integrator in ("verlet",), "'verlet'")
+        _check("integrator", self.integrator, self.integrator in ("verlet", "heun"),
+               "'verlet' or 'heun'")
+        _check("noise_xi", self.noise_xi, self.noise_xi >= 0, "noise_xi >= 0")
+        _check("noise_T", self.noise_T, self.noise_T >= 0, "noise_T >= 0")
+        _check("noise_seed", self.noise_seed, isinstance(self.noise_seed, int) and self.noise_seed >= 1,
+               "an integer noise_seed >= 1")
+        _check("noise_kind", self.noise_kind, self.noise_kind in ("step", "white"),
+               "'step' or 'white'")
         cT = theory.wave_speed_T(K=self.K)
         _check("seed_speed", self.seed_speed, 0 < self.seed_speed < 0.5 * cT,
                f"0 < seed_speed < c_T/2 = {0.5 * cT:.4f}")
@@ -131,6 +151,11 @@ class CrackParams:
                              .replace("StripParams.", "CrackParams.")) from None
         limit = self.dt_crit
         if self.dt > limit and not self.dt_force:
+            if limit == 0.0:
+                raise DtLimitError(
+                    f"CrackParams.dt = {self.dt}: {self.integrator} has no stable time step at "
+                    f"eta0 = {self.eta0} (every undamped mode grows by 1 + (w dt)^4/4 per step); "
+                    "use integrator='verlet', or dt_force=True (--dt-force) to run anyway")
             raise DtLimitError(
                 f"CrackParams.dt = {self.dt} exceeds the {self.integrator} stability limit "
                 f"dt_crit = {limit:.4f} for eta0 = {self.eta0} (K = {self.K}, m = 1); use "
@@ -161,6 +186,8 @@ class CrackParams:
             "tip_margin": self.tip_margin, "tmax": self.tmax,
             "thermo_every": self.thermo_every, "dump_every": self.dump_every,
             "events_every": self.events_every, "restart_every": self.restart_every,
+            "integrator": self.integrator, "noise_xi": self.noise_xi, "noise_T": self.noise_T,
+            "noise_seed": self.noise_seed, "noise_kind": self.noise_kind,
         }
         return {k: repr(x) if isinstance(x, float) else str(x) for k, x in v.items()}
 
