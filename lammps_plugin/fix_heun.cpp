@@ -10,14 +10,21 @@
      and this fix evaluates f(x', v') for the next step         (final_integrate)
    so both evaluations see full-step velocities and the step costs two force
    evaluations, as in the paper.  kelvin/break bonds are tested for breaking at
-   both evaluations.  The second evaluation includes bond and pair forces only:
-   forces added by other fixes in post_force act at the predictor evaluation.
+   both evaluations.  The second evaluation computes pair, bond, angle, dihedral
+   and improper forces and applies the post_force of every other fix, so forces
+   of fixes (setforce, addforce, noise) enter both evaluations with weight dt/2.
 ------------------------------------------------------------------------- */
 
 #include "fix_heun.h"
 
 #include "bond_kelvin_break.h"
 #include "fix_kelvin_break_accounts.h"
+#include "fix_kelvin_noise.h"
+
+#include "angle.h"
+#include "bond.h"
+#include "dihedral.h"
+#include "improper.h"
 
 #include "atom.h"
 #include "comm.h"
@@ -75,15 +82,34 @@ void FixViscocrackHeun::init()
   dtf = update->dt * force->ftm2v;
   if (utils::strmatch(update->integrate_style, "^respa"))
     error->all(FLERR, "Fix heun does not support run_style respa");
+  if (force->kspace) error->all(FLERR, "Fix heun does not support kspace styles");
+  if (modify->get_fix_by_style("^heun$").size() > 1)
+    error->all(FLERR, "Fix heun: only one fix heun is allowed (its second force evaluation "
+                      "is for all atoms)");
+  // Heun needs every force at both evaluations of a step: no other integrator may move
+  // atoms between them
   for (auto &f : modify->get_fix_list())
-    if (f != this && f->time_integrate && (f->igroup == igroup || igroup == 0 || f->igroup == 0))
-      error->all(FLERR, "Fix heun: fix {} ({}) also integrates these atoms; use one integrator",
+    if (f != this && f->time_integrate)
+      error->all(FLERR, "Fix heun: fix {} ({}) also integrates atoms; fix heun must be the "
+                        "only integrator (leave atoms held still out of its group instead)",
                  f->id, f->style);
+  // forces added by fixes in post_force are applied at the second evaluation too
+  force_fixes.clear();
+  for (auto &f : modify->get_fix_list())
+    if (f != this && (modify->fmask[modify->find_fix(f->id)] & POST_FORCE) &&
+        strcmp(f->style, "KELVIN/BREAK/ACCOUNTS") != 0)
+      force_fixes.push_back(f);
   kbond = dynamic_cast<BondKelvinBreak *>(force->bond);
   books = kbond ? dynamic_cast<FixKelvinBreakAccounts *>(
                       modify->get_fix_by_id(BondKelvinBreak::accounts_id))
                 : nullptr;
   set_modes(1);
+}
+
+void FixViscocrackHeun::reset_dt()
+{
+  dtv = update->dt;
+  dtf = update->dt * force->ftm2v;
 }
 
 void FixViscocrackHeun::setup(int)
@@ -159,10 +185,20 @@ void FixViscocrackHeun::evaluate_forces()
   for (int i = 0; i < nall; i++) f[i][0] = f[i][1] = f[i][2] = 0.0;
 
   if (kbond) kbond->integrator_mode = BondKelvinBreak::HEUN_FINAL;
-  if (force->pair) force->pair->compute(eflag, vflag);
+  if (force->pair && force->pair->compute_flag) force->pair->compute(eflag, vflag);
   if (force->bond) force->bond->compute(eflag, vflag);
+  if (force->angle) force->angle->compute(eflag, vflag);
+  if (force->dihedral) force->dihedral->compute(eflag, vflag);
+  if (force->improper) force->improper->compute(eflag, vflag);
   if (force->newton) comm->reverse_comm();
   if (books) books->collect_ghosts();
+  // this evaluation starts the next step: noise draws that step's numbers
+  for (auto f : force_fixes) {
+    auto noise = dynamic_cast<FixKelvinNoise *>(f);
+    if (noise) noise->step_offset = 1;
+    f->post_force(vflag);
+    if (noise) noise->step_offset = 0;
+  }
 }
 
 /* ---------------------------------------------------------------------- */

@@ -9,6 +9,8 @@
 
 #include "fix.h"
 
+#include <vector>
+
 namespace LAMMPS_NS {
 
 class FixViscocrackHeun : public Fix {
@@ -21,6 +23,7 @@ class FixViscocrackHeun : public Fix {
   void initial_integrate(int) override;
   void final_integrate() override;
   void post_run() override;
+  void reset_dt() override;
 
   void grow_arrays(int) override;
   void copy_arrays(int, int, int) override;
@@ -28,9 +31,13 @@ class FixViscocrackHeun : public Fix {
   int unpack_exchange(int, double *) override;
   double memory_usage() override;
 
+  // velocity at the start of the step in progress of local atom i (v_n)
+  const double *step_start_velocity(int i) const { return store[i]; }
+
  private:
   double dtv, dtf;
   double **store;    // v_n, f_n of the step in progress: [nmax][6]
+  std::vector<Fix *> force_fixes;    // fixes with post_force, re-applied at the 2nd evaluation
   class BondKelvinBreak *kbond;
   class FixKelvinBreakAccounts *books;
   void evaluate_forces();

@@ -24,6 +24,7 @@
 
 #include "atom.h"
 #include "comm.h"
+#include "domain.h"
 #include "error.h"
 #include "force.h"
 #include "neighbor.h"
@@ -41,7 +42,7 @@ using namespace FixConst;
 
 FixKelvinBreakSeed::FixKelvinBreakSeed(LAMMPS *_lmp, int narg, char **arg) :
     Fix(_lmp, narg, arg), axis(1), perp(0), line(0.0), start(0.0), speed(0.0), margin(3.0),
-    length(std::numeric_limits<double>::infinity()), tstart(0.0), released(0), t_release(-1.0),
+    length(std::numeric_limits<double>::infinity()), elapsed(0.0), released(0), t_release(-1.0),
     front(0.0), tip_known(-1.0e300), ncut(0), bond(nullptr)
 {
   if (narg < 7)
@@ -86,7 +87,6 @@ FixKelvinBreakSeed::FixKelvinBreakSeed(LAMMPS *_lmp, int narg, char **arg) :
   global_freq = 1;
   extvector = 0;
   restart_global = 1;
-  tstart = now();
   front = start;
 }
 
@@ -136,13 +136,17 @@ void FixKelvinBreakSeed::cut()
     if (bondlist[n][2] <= 0) continue;
     const int i1 = bondlist[n][0], i2 = bondlist[n][1];
     if (!(mask[i1] & groupbit) || !(mask[i2] & groupbit)) continue;
-    if ((x[i1][perp] - line) * (x[i2][perp] - line) >= 0.0) continue;
-    if (0.5 * (x[i1][axis] + x[i2][axis]) >= front) continue;
-    double dx[3], rsq = 0.0;
+    // decide on the midpoint mapped into the box, so that every copy of a bond across
+    // a periodic boundary (newton_bond off: one per rank) decides alike
+    double dx[3], xm[3], rsq = 0.0;
     for (int c = 0; c < 3; c++) {
       dx[c] = x[i1][c] - x[i2][c];
+      xm[c] = x[i1][c] - 0.5 * dx[c];
       rsq += dx[c] * dx[c];
     }
+    domain->remap(xm);
+    if (fabs(xm[perp] - line) >= 0.5 * fabs(dx[perp])) continue;
+    if (xm[axis] >= front) continue;
     const double r = sqrt(rsq);
     // count once: where the lower-ID atom is owned (the event file's rule)
     const int lo = (atom->tag[i1] < atom->tag[i2]) ? i1 : i2;
@@ -156,15 +160,19 @@ void FixKelvinBreakSeed::cut()
 
 /* ---------------------------------------------------------------------- */
 
-void FixKelvinBreakSeed::setup_pre_force(int vflag)
+void FixKelvinBreakSeed::setup_pre_force(int)
 {
-  pre_force(vflag);
+  if (released) return;
+  front = start + speed * elapsed;
+  cut();
 }
 
 void FixKelvinBreakSeed::pre_force(int)
 {
   if (released) return;
-  front = start + speed * (now() - tstart);
+  // the cut's own clock: restarts do not always restore the simulation time
+  elapsed += update->dt;
+  front = start + speed * elapsed;
   if (front >= start + length) {
     front = start + length;
     cut();
@@ -203,9 +211,10 @@ double FixKelvinBreakSeed::compute_vector(int i)
 
 void FixKelvinBreakSeed::write_restart(FILE *fp)
 {
+  // called on every rank: reduce the tip now, then proc 0 writes
+  tip();
   if (comm->me != 0) return;
-  // proc 0 only: the tip as last reduced (at the last output or cutting step)
-  double list[6] = {tstart, (double) released, t_release, front, (double) ncut, tip_known};
+  double list[6] = {elapsed, (double) released, t_release, front, (double) ncut, tip_known};
   int size = sizeof(list);
   fwrite(&size, sizeof(int), 1, fp);
   fwrite(list, sizeof(double), 6, fp);
@@ -214,7 +223,7 @@ void FixKelvinBreakSeed::write_restart(FILE *fp)
 void FixKelvinBreakSeed::restart(char *buf)
 {
   auto list = (double *) buf;
-  tstart = list[0];
+  elapsed = list[0];
   released = (int) list[1];
   t_release = list[2];
   front = list[3];

@@ -32,7 +32,7 @@ class FixKelvinBreakSeed : public Fix {
  private:
   int axis, perp;         // crack grows along axis; the cut line is perp = line
   double line, start, speed, margin, length;
-  double tstart;          // simulation time at which cutting started
+  double elapsed;         // time the cut has been running (its own clock)
   int released;           // 0 cutting, 1 released by the crack, 2 cut reached its length
   double t_release;       // time of release, -1 before
   double front;           // current position of the cut front

@@ -13,10 +13,14 @@
 
    Global scalar: work done by the noise, sum over steps of dt g_i . v_i(n+1)
    (velocity Verlet: the force acts on the two half kicks around v(n+1); this
-   includes the mean heating dt^2 <g^2>/(2m) of the kicks).
+   includes the mean heating dt^2 <g^2>/(2m) of the kicks); under fix heun the
+   same force g(n+1) enters both evaluations of step n -> n+1 and its work is
+   dt g . (v(n) + v(n+1))/2.
 ------------------------------------------------------------------------- */
 
 #include "fix_kelvin_noise.h"
+
+#include "fix_heun.h"
 
 #include "atom.h"
 #include "comm.h"
@@ -53,8 +57,8 @@ double FixKelvinNoise::gauss(uint64_t seed, uint64_t tag, uint64_t step, uint64_
 /* ---------------------------------------------------------------------- */
 
 FixKelvinNoise::FixKelvinNoise(LAMMPS *_lmp, int narg, char **arg) :
-    Fix(_lmp, narg, arg), xi(0.0), temperature(0.0), sigma(0.0), seed(0), white(0), factor(1),
-    work(0.0), gamma(nullptr), nmax(0)
+    Fix(_lmp, narg, arg), step_offset(0), xi(0.0), temperature(0.0), sigma(0.0), seed(0),
+    white(0), heun(nullptr), work(0.0), gamma(nullptr), nmax(0)
 {
   if (narg < 6)
     error->all(FLERR, "Fix kelvin/noise needs: fix ID group kelvin/noise xi T seed [per step|white]");
@@ -107,12 +111,16 @@ void FixKelvinNoise::init()
   const int d = domain->dimension;
   const double var = xi * temperature / (white ? update->dt : 1.0);
   sigma = sqrt(var / d);
-  factor = modify->get_fix_by_style("^heun$").empty() ? 1 : 2;
+  auto h = modify->get_fix_by_style("^heun$");
+  heun = h.empty() ? nullptr : dynamic_cast<FixViscocrackHeun *>(h[0]);
 }
 
 void FixKelvinNoise::setup(int vflag)
 {
+  // under Heun the setup force is the first evaluation of the next step
+  step_offset = heun ? 1 : 0;
   post_force(vflag);
+  step_offset = 0;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -124,24 +132,35 @@ void FixKelvinNoise::post_force(int)
   const tagint *tag = atom->tag;
   const int nlocal = atom->nlocal;
   const int d = domain->dimension;
-  const uint64_t step = (uint64_t) update->ntimestep;
+  const uint64_t step = (uint64_t) (update->ntimestep + step_offset);
+  // the force of this step (booked in end_of_step) is the one drawn without offset
+  const int keep = (step_offset == 0);
   for (int i = 0; i < nlocal; i++) {
-    for (int c = 0; c < 3; c++) gamma[i][c] = 0.0;
+    if (keep) gamma[i][0] = gamma[i][1] = gamma[i][2] = 0.0;
     if (!(mask[i] & groupbit)) continue;
     for (int c = 0; c < d; c++) {
-      gamma[i][c] = sigma * gauss(seed, (uint64_t) tag[i], step, (uint64_t) c);
-      f[i][c] += factor * gamma[i][c];
+      const double g = sigma * gauss(seed, (uint64_t) tag[i], step, (uint64_t) c);
+      f[i][c] += g;
+      if (keep) gamma[i][c] = g;
     }
   }
 }
 
 void FixKelvinNoise::end_of_step()
 {
+  // work over the step: the impulse dt g acts around v(n+1) in velocity Verlet (two
+  // half kicks) and over the whole step in Heun (mean of v(n) and v(n+1))
   double **v = atom->v;
   const int nlocal = atom->nlocal;
   double mine = 0.0, all = 0.0;
-  for (int i = 0; i < nlocal; i++)
-    mine += gamma[i][0] * v[i][0] + gamma[i][1] * v[i][1] + gamma[i][2] * v[i][2];
+  for (int i = 0; i < nlocal; i++) {
+    double u[3] = {v[i][0], v[i][1], v[i][2]};
+    if (heun) {
+      const double *v0 = heun->step_start_velocity(i);
+      for (int c = 0; c < 3; c++) u[c] = 0.5 * (u[c] + v0[c]);
+    }
+    mine += gamma[i][0] * u[0] + gamma[i][1] * u[1] + gamma[i][2] * u[2];
+  }
   MPI_Allreduce(&mine, &all, 1, MPI_DOUBLE, MPI_SUM, world);
   work += all * update->dt;
 }

@@ -27,6 +27,8 @@ class FixKelvinNoise : public Fix {
   void grow_arrays(int) override;
   double memory_usage() override;
 
+  int step_offset;    // 1 while fix heun's second evaluation (the next step's) runs
+
   // Gaussian number of zero mean and unit variance for (seed, atom, step, component)
   static double gauss(uint64_t seed, uint64_t tag, uint64_t step, uint64_t comp);
 
@@ -34,9 +36,9 @@ class FixKelvinNoise : public Fix {
   double xi, temperature, sigma;
   uint64_t seed;
   int white;        // 1: variance xi T / dt per step (white noise), 0: xi T per step
-  int factor;       // 2 under fix heun (the force enters only its predictor evaluation)
+  class FixViscocrackHeun *heun;    // non-null under fix heun
   double work;      // work done by the noise on the group (global)
-  double **gamma;   // this step's force per atom
+  double **gamma;   // this step's force per atom (the one whose work is booked)
   int nmax;
 };
 

@@ -111,5 +111,33 @@ def test_heun_refuses_a_second_integrator(lmp, tmp_path):
     lattice_deck(lmp, tmp_path)
     lmp.command("fix a all nve")
     lmp.command("fix b all heun")
-    with pytest.raises(Exception, match="also integrates these atoms; use one integrator"):
+    with pytest.raises(Exception, match="also integrates atoms; fix heun must be the only integrator"):
         lmp.command("run 1")
+
+
+def test_forces_of_other_fixes_enter_both_evaluations(lmp, tmp_path):
+    """fix addforce on a free pair: the impulse over n steps is n dt F under Heun too."""
+    setup_two(lmp, tmp_path, 1.0, 1.0, 0.0, dt=0.1)
+    lmp.command("fix int all heun")
+    lmp.command("fix push all addforce 0.0 1.0 0.0")
+    lmp.command("run 10")
+    v = lmp.numpy.extract_atom("v")[:2, 1]
+    assert np.allclose(v, 10 * 0.1 * 1.0, rtol=1e-12)
+    lmp.command("run 10")
+    assert np.allclose(lmp.numpy.extract_atom("v")[:2, 1], 2.0, rtol=1e-12)
+
+
+def test_heun_with_noise_continues_exactly(lmp, tmp_path):
+    thermal(lmp, tmp_path, "heun", 1.0, 0.02, T=0.0, style="")
+    lmp.command("fix noise all kelvin/noise 1e-4 100 5 step")
+    lmp.command("run 100")
+    lmp.command("run 100")
+    x2 = sorted_atoms(lmp, "x")[:, :2]
+    lmp.command("clear")
+    thermal(lmp, tmp_path, "heun", 1.0, 0.02, T=0.0, style="")
+    lmp.command("fix noise all kelvin/noise 1e-4 100 5 step")
+    lmp.command("run 200")
+    d = sorted_atoms(lmp, "x")[:, :2] - x2
+    box = np.array(lmp.extract_box()[1][:2]) - np.array(lmp.extract_box()[0][:2])
+    d -= box * np.round(d / box)
+    assert np.max(np.abs(d)) < 1e-12
