@@ -27,6 +27,7 @@ def _atomic_write(path: pathlib.Path, writer) -> None:
     os.close(fd)
     try:
         writer(tmp)
+        os.chmod(tmp, 0o644)  # mkstemp makes 0600
         os.replace(tmp, path)
     finally:
         if os.path.exists(tmp):
@@ -118,11 +119,12 @@ def write_report(run_dir: str | os.PathLike) -> dict:
     })
     summary = {k: (None if isinstance(v, float) and not math.isfinite(v) else v)
                for k, v in summary.items()}
-    _atomic_write(out / "summary.json",
-                  lambda p: pathlib.Path(p).write_text(json.dumps(summary, indent=2) + "\n"))
     _plot_crack(out, events, path, summary, plot_crack, positions)
     _plot_velocity(out, v_s, v_v, term, cR, summary)
     _write_h5(out, params, run, events, (t, s), (v_t, v_s, v_v), books, summary)
+    # last: a summary.json means the report is complete
+    _atomic_write(out / "summary.json",
+                  lambda p: pathlib.Path(p).write_text(json.dumps(summary, indent=2) + "\n"))
     return summary
 
 

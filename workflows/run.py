@@ -7,7 +7,6 @@ import json
 import math
 import os
 import pathlib
-import signal
 import subprocess
 import sys
 import time
@@ -17,7 +16,7 @@ from .demo import deck_path
 from .lattice import build_strip, write_data
 from .scene import CrackParams
 
-__all__ = ["run_crack", "new_run_dir", "RunFailed"]
+__all__ = ["run_crack", "new_run_dir", "last_step", "RunFailed"]
 
 THERMO_COLUMNS = ("Step", "Time", "KinEng", "E_bond", "c_kb[1]", "c_kb[2]", "c_kb[3]",
                   "f_seed[1]", "f_seed[2]", "v_tip", "v_wnoise", "CPULeft")
@@ -144,8 +143,13 @@ def run_crack(params: CrackParams, outdir: str | os.PathLike | None = None, *, n
                     bar.update(row)
             rc = proc.wait()
         except KeyboardInterrupt:
-            proc.send_signal(signal.SIGINT)
-            proc.wait()
+            # the wheel's lmp is a Python wrapper that may ignore SIGINT: terminate, then kill
+            proc.terminate()
+            try:
+                proc.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                proc.wait()
             raise
         finally:
             if bar is not None:
@@ -155,7 +159,7 @@ def run_crack(params: CrackParams, outdir: str | os.PathLike | None = None, *, n
         tail = (out / "lammps.out").read_text().splitlines()[-5:]
         raise RunFailed(f"LAMMPS exited with {rc}; files kept in {out}:\n" + "\n".join(tail))
 
-    steps = _last_step(out / "log.lammps")
+    steps = last_step(out / "log.lammps")
     run_info = {"wall_time_s": wall, "steps": steps, "n_atoms": strip.n_atoms, "np": np,
                 "matom_steps_per_s": strip.n_atoms * steps / wall / 1e6 if wall > 0 else math.nan}
     (out / "run.json").write_text(json.dumps(run_info, indent=2) + "\n")
@@ -168,7 +172,8 @@ def run_crack(params: CrackParams, outdir: str | os.PathLike | None = None, *, n
     return summary
 
 
-def _last_step(log: pathlib.Path) -> int:
+def last_step(log: pathlib.Path) -> int:
+    """Last thermo step of a crack-deck log (0 if none)."""
     last = 0
     for line in log.read_text().splitlines():
         row = _parse_thermo(line)
