@@ -144,3 +144,14 @@ def test_deck_refuses_bad_dt(tmp_path):
                           capture_output=True, text=True, env=lammps_env.lammps_environment())
     assert proc.returncode != 0
     assert "ERROR: dt = 0.4 exceeds the verlet stability limit dt_crit = 0.2910" in proc.stdout
+
+
+def test_a_run_that_blows_up_stops_with_a_clear_message(tmp_path):
+    from viscocrack.workflows.run import RunFailed
+
+    p = CrackParams(W=30, L=60, dt=0.32, dt_force=True, tmax=300.0, dump_every=0)
+    with pytest.raises(RunFailed, match="the run blew up: its energy books drifted by more than 10 %") as err:
+        run_crack(p, tmp_path, progress=False)
+    assert "dt_crit = 0.2910: try a smaller dt" in str(err.value)
+    # what was written stays
+    assert (tmp_path / "log.lammps").stat().st_size > 0 and (tmp_path / "strip.data").exists()

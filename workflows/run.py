@@ -156,8 +156,7 @@ def run_crack(params: CrackParams, outdir: str | os.PathLike | None = None, *, n
                 bar.close()
     wall = time.perf_counter() - t0
     if rc != 0:
-        tail = (out / "lammps.out").read_text().splitlines()[-5:]
-        raise RunFailed(f"LAMMPS exited with {rc}; files kept in {out}:\n" + "\n".join(tail))
+        raise RunFailed(_failure_message(out, params, rc))
 
     steps = last_step(out / "log.lammps")
     run_info = {"wall_time_s": wall, "steps": steps, "n_atoms": strip.n_atoms, "np": np,
@@ -170,6 +169,21 @@ def run_crack(params: CrackParams, outdir: str | os.PathLike | None = None, *, n
     summary = write_report(out)
     summary["run_dir"] = str(out)
     return summary
+
+
+def _failure_message(out: pathlib.Path, params: CrackParams, rc: int) -> str:
+    """Why LAMMPS stopped, in words, with what to change."""
+    text = (out / "lammps.out").read_text()
+    tail = "\n".join(text.splitlines()[-5:])
+    hint = (f"dt = {params.dt}, eta0 = {params.eta0}, {params.integrator} dt_crit = "
+            f"{params.dt_crit:.4f}: try a smaller dt")
+    if "Fix halt condition for fix-id runaway" in text:
+        return (f"the run blew up: its energy books drifted by more than 10 % or turned NaN "
+                f"({hint}); files written so far are kept in {out}:\n{tail}")
+    if "Bond atoms" in text and "missing" in text:
+        return (f"the run blew up: atoms of an intact bond flew apart beyond the ghost cutoff "
+                f"({hint}); files written so far are kept in {out}:\n{tail}")
+    return f"LAMMPS exited with {rc}; files kept in {out}:\n{tail}"
 
 
 def last_step(log: pathlib.Path) -> int:
