@@ -13,6 +13,13 @@ velocity
     :func:`tip_velocity` (v(t), v(s)), :func:`terminal_velocity` (with an
     uncertainty), :func:`oscillation_amplitude`, :func:`to_c_R`, :func:`to_c_T`.
 
+stress
+    :class:`StressField` (MDAnalysis AnalysisBase: per-atom stress with a stated
+    surface rule, elastic and total, lab and tip-frame grids, Cotterell-Rice map,
+    T-stress), :func:`analyze_fields` (a run folder's fields).
+energy
+    :func:`energy_budget`, :func:`heat_map`, :func:`temperature_rise`.
+
 Each module's docstring states its rules (branch and side-branch rule,
 smoothing, steady window, uncertainty). Lattice units: K = m = a = 1.
 """
@@ -20,10 +27,19 @@ smoothing, steady window, uncertainty). Lattice units: K = m = a = 1.
 from .readers import Events, read_events, read_thermo, read_thermo_runs, universe
 from .tips import (Branch, CrackPath, CrackTree, TipTrack, crack_path, crack_tree,
                    find_branches, plot_crack, tip_history, tip_track)
+from .energy import EnergyBudget, HeatMap, energy_budget, heat_map, temperature_rise
+from .stress import StressField, analyze_fields
 from .velocity import (Oscillation, TerminalVelocity, VelocityProfile, oscillation_amplitude,
                        terminal_velocity, tip_velocity, to_c_R, to_c_T)
 
 __all__ = [
+    "EnergyBudget",
+    "HeatMap",
+    "StressField",
+    "analyze_fields",
+    "energy_budget",
+    "heat_map",
+    "temperature_rise",
     "Branch",
     "CrackPath",
     "CrackTree",

@@ -117,11 +117,23 @@ def write_report(run_dir: str | os.PathLike) -> dict:
         "steps": run.get("steps"),
         "np": run.get("np"),
     })
+    # stress, Cotterell-Rice, heat maps and T-stress need the atom dumps
+    fields = None
+    if (out / "dump.atoms.lammpstrj").is_file():
+        from viscocrack.analysis.stress import analyze_fields
+
+        try:
+            fields = analyze_fields(out, allow_truncated=True)
+            summary.update(fields["summary"])
+        except ValueError as exc:  # e.g. too few frames: say so, keep the rest
+            summary["fields_error"] = str(exc)
+    else:
+        summary["fields_error"] = "no atom dumps (dump_every = 0): no stress or heat maps"
     summary = {k: (None if isinstance(v, float) and not math.isfinite(v) else v)
                for k, v in summary.items()}
     _plot_crack(out, events, path, summary, plot_crack, positions)
     _plot_velocity(out, v_s, v_v, term, cR, summary)
-    _write_h5(out, params, run, events, (t, s), (v_t, v_s, v_v), books, summary)
+    _write_h5(out, params, run, events, (t, s), (v_t, v_s, v_v), books, summary, fields)
     # last: a summary.json means the report is complete
     _atomic_write(out / "summary.json",
                   lambda p: pathlib.Path(p).write_text(json.dumps(summary, indent=2) + "\n"))
@@ -192,7 +204,7 @@ def _plot_velocity(out, s, v, term, cR, summary):
     plt.close(fig)
 
 
-def _write_h5(out, params, run, events, tips, vel, books, summary):
+def _write_h5(out, params, run, events, tips, vel, books, summary, fields=None):
     import h5py
 
     def write(p):
@@ -221,5 +233,9 @@ def _write_h5(out, params, run, events, tips, vel, books, summary):
                       "n_broken", "total", "released"):
                 g.create_dataset(k, data=books[k])
             g.attrs["residual"] = books["residual"]
+            if fields is not None:
+                from viscocrack.analysis.stress import write_h5_groups
+
+                write_h5_groups(h5, {k: fields[k] for k in ("stress", "heat") if k in fields})
 
     _atomic_write(out / "results.h5", write)
