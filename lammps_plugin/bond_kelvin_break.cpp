@@ -10,6 +10,7 @@
 
 #include "fix_kelvin_break_accounts.h"
 #include "fix_kelvin_break_events.h"
+#include "fix_kelvin_break_seed.h"
 
 #include "atom.h"
 #include "comm.h"
@@ -42,7 +43,7 @@ BondKelvinBreak::BondKelvinBreak(LAMMPS *_lmp) :
   reinitflag = 0;
   single_extra = 2;
   svector = new double[single_extra];
-  max_broken[0] = max_broken[1] = max_broken[2] = -1.0e300;
+  seed = nullptr;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -246,8 +247,11 @@ void BondKelvinBreak::break_bond(int n, int i1, int i2, double r, double dr)
     }
   }
 
-  for (int c = 0; c < 3; c++)
-    max_broken[c] = std::max(max_broken[c], 0.5 * (x[i1][c] + x[i2][c]));
+  if (seed) {
+    const double xm[3] = {0.5 * (x[i1][0] + x[i2][0]), 0.5 * (x[i1][1] + x[i2][1]),
+                          0.5 * (x[i1][2] + x[i2][2])};
+    seed->observe(xm);
+  }
 
   // one event per bond: the computing rank (newton on) or the owner of the lower ID
   if (events) {
@@ -375,6 +379,11 @@ void BondKelvinBreak::init_style()
     error->all(FLERR, "Bond style kelvin/break: at most one fix kelvin/break/events is allowed, found {}",
                evfixes.size());
   events = evfixes.empty() ? nullptr : dynamic_cast<FixKelvinBreakEvents *>(evfixes[0]);
+  auto seedfixes = modify->get_fix_by_style("^kelvin/break/seed$");
+  if (seedfixes.size() > 1)
+    error->all(FLERR, "Bond style kelvin/break: at most one fix kelvin/break/seed is allowed, found {}",
+               seedfixes.size());
+  seed = seedfixes.empty() ? nullptr : dynamic_cast<FixKelvinBreakSeed *>(seedfixes[0]);
 
   // velocity Verlet books unless fix heun (initialised after this) switches them
   integrator_mode = VERLET;

@@ -51,7 +51,7 @@ class BondKelvinBreak : public Bond {
 
   // break bond n of the neighbor bond list now (also used by fix kelvin/break/seed)
   void break_bond(int n, int i1, int i2, double r, double dr);
-  double max_broken[3];    // largest bond-midpoint coordinates of bonds broken on this rank
+  class FixKelvinBreakSeed *seed;    // told of every break (it tracks the crack tip)
 
  protected:
   double *k, *r0, *eta0, *uth;

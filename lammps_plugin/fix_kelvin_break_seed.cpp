@@ -1,7 +1,7 @@
 /* ----------------------------------------------------------------------
    viscocrack - fix kelvin/break/seed (see the header)
 
-   fix ID group kelvin/break/seed axis line start speed [release D] [length L]
+   fix ID group kelvin/break/seed axis line start speed [release D] [length L] [band B]
 
    axis   = y or x: the direction the seed (and the crack) grows
    line   = coordinate of the cut line across which bonds are cut (x = line
@@ -11,6 +11,7 @@
    release D = stop cutting once the crack tip runs D ahead of the front
                (default 3.0; 0 disables)
    length L  = stop cutting once the front reaches start + L (default: no limit)
+   band B    = only breaks within B of the line move the crack tip (default: all)
 
    Global vector: 1 front position, 2 state (0 cutting, 1 released by the
    crack, 2 stopped at its length), 3 crack tip (largest midpoint coordinate
@@ -43,7 +44,8 @@ using namespace FixConst;
 FixKelvinBreakSeed::FixKelvinBreakSeed(LAMMPS *_lmp, int narg, char **arg) :
     Fix(_lmp, narg, arg), axis(1), perp(0), line(0.0), start(0.0), speed(0.0), margin(3.0),
     length(std::numeric_limits<double>::infinity()), elapsed(0.0), released(0), t_release(-1.0),
-    front(0.0), tip_known(-1.0e300), ncut(0), bond(nullptr)
+    front(0.0), tip_known(-1.0e300), tip_local(-1.0e300),
+    band(std::numeric_limits<double>::infinity()), ncut(0), bond(nullptr)
 {
   if (narg < 7)
     error->all(FLERR, "Fix kelvin/break/seed needs: fix ID group kelvin/break/seed axis line "
@@ -71,13 +73,18 @@ FixKelvinBreakSeed::FixKelvinBreakSeed(LAMMPS *_lmp, int narg, char **arg) :
       if (!(margin >= 0.0))
         error->all(FLERR, "Fix kelvin/break/seed: release = {} is out of range; need D >= 0 (0: never)",
                    arg[iarg + 1]);
+    } else if (strcmp(arg[iarg], "band") == 0) {
+      band = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      if (!(band > 0.0))
+        error->all(FLERR, "Fix kelvin/break/seed: band = {} is out of range; need B > 0",
+                   arg[iarg + 1]);
     } else if (strcmp(arg[iarg], "length") == 0) {
       length = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
       if (!(length > 0.0))
         error->all(FLERR, "Fix kelvin/break/seed: length = {} is out of range; need L > 0",
                    arg[iarg + 1]);
     } else {
-      error->all(FLERR, "Fix kelvin/break/seed: unknown keyword {}; allowed: release, length", arg[iarg]);
+      error->all(FLERR, "Fix kelvin/break/seed: unknown keyword {}; allowed: release, length, band", arg[iarg]);
     }
     iarg += 2;
   }
@@ -112,10 +119,20 @@ double FixKelvinBreakSeed::now() const
 
 double FixKelvinBreakSeed::tip()
 {
-  double mine = bond ? bond->max_broken[axis] : -1.0e300, all;
+  double mine = tip_local, all;
   MPI_Allreduce(&mine, &all, 1, MPI_DOUBLE, MPI_MAX, world);
   tip_known = std::max(tip_known, all);
   return tip_known;
+}
+
+/* ----------------------------------------------------------------------
+   the tip: only breaks within band of the line count (breaks at the grips,
+   for instance, do not make a crack tip)
+------------------------------------------------------------------------- */
+
+void FixKelvinBreakSeed::observe(const double *xm)
+{
+  if (fabs(xm[perp] - line) <= band) tip_local = std::max(tip_local, xm[axis]);
 }
 
 /* ----------------------------------------------------------------------
@@ -229,4 +246,5 @@ void FixKelvinBreakSeed::restart(char *buf)
   front = list[3];
   ncut = (bigint) list[4];
   tip_known = list[5];
+  tip_local = std::max(tip_local, tip_known);
 }

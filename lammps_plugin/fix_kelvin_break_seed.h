@@ -29,6 +29,9 @@ class FixKelvinBreakSeed : public Fix {
   void write_restart(FILE *) override;
   void restart(char *) override;
 
+  // a bond broke with this midpoint (called by bond style kelvin/break)
+  void observe(const double *xm);
+
  private:
   int axis, perp;         // crack grows along axis; the cut line is perp = line
   double line, start, speed, margin, length;
@@ -37,6 +40,8 @@ class FixKelvinBreakSeed : public Fix {
   double t_release;       // time of release, -1 before
   double front;           // current position of the cut front
   double tip_known;       // largest crack tip reduced so far (replicated)
+  double tip_local;       // largest midpoint along axis of breaks seen on this rank
+  double band;            // breaks farther than this from the line do not move the tip
   bigint ncut;            // bonds cut by this fix (global)
   BondKelvinBreak *bond;
 

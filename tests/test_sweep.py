@@ -177,7 +177,7 @@ def test_bad_member_fails_alone_with_its_message(serial):
     assert json.loads((bad / "failed.json").read_text())["stage"] == "validate"
     assert not (bad / "log.lammps").exists()
     # stopped by LAMMPS: recorded with LAMMPS's message and the traceback
-    assert "ERROR" in t["error"][GOOD + 1] and "Bond atoms" in t["error"][GOOD + 1]
+    assert "the run blew up" in t["error"][GOOD + 1] and "try a smaller dt" in t["error"][GOOD + 1]
     info = json.loads((out / t["dir"][GOOD + 1] / "failed.json").read_text())
     assert info["stage"] == "run" and "Traceback" in info["traceback"]
     assert (t["broken_bonds"][GOOD:] == -1).all()
@@ -226,7 +226,7 @@ def test_mpi_ensemble_gives_the_serial_table(serial, tmp_path):
                 "energy_balance_residual"):
         np.testing.assert_allclose(t[col], ref[col], rtol=1e-6, err_msg=col)
     assert t["error"][GOOD] == ref["error"][GOOD]
-    assert "Bond atoms" in t["error"][GOOD + 1]
+    assert "the run blew up" in t["error"][GOOD + 1]
     # the members really ran in-process on the sub-communicators
     assert "lammps.out" in os.listdir(out / t["dir"][0])
     print(f"serial {serial[1]:.1f} s, mpiexec -n 2 {wall:.1f} s")

@@ -107,6 +107,9 @@ def write_report(run_dir: str | os.PathLike) -> dict:
         "n_tips": int(path.n_tips),
         "n_side_branches": int(path.n_side),
         "broken_bonds": int(len(events)),
+        # breaks next to the grips (within 3 a): the clamped edges failing, not the crack
+        "grip_breaks": int(np.sum((np.asarray(events.x) < positions[:, 0].min() + 3.0) |
+                                  (np.asarray(events.x) > positions[:, 0].max() - 3.0))),
         "crack_length": float(s[-1] - y_far[0]) if len(s) else 0.0,
         "reached_far_edge": bool(len(s) and s[-1] > y_far[1] - params["tip_margin"] - 1.0),
         "energy_balance_residual": books["residual"],

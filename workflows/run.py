@@ -16,7 +16,7 @@ from .demo import deck_path
 from .lattice import build_strip, write_data
 from .scene import CrackParams
 
-__all__ = ["run_crack", "new_run_dir", "last_step", "RunFailed"]
+__all__ = ["run_crack", "new_run_dir", "last_step", "explain_failure", "RunFailed"]
 
 THERMO_COLUMNS = ("Step", "Time", "KinEng", "E_bond", "c_kb[1]", "c_kb[2]", "c_kb[3]",
                   "f_seed[1]", "f_seed[2]", "v_tip", "v_wnoise", "CPULeft")
@@ -172,8 +172,12 @@ def run_crack(params: CrackParams, outdir: str | os.PathLike | None = None, *, n
 
 
 def _failure_message(out: pathlib.Path, params: CrackParams, rc: int) -> str:
-    """Why LAMMPS stopped, in words, with what to change."""
-    text = (out / "lammps.out").read_text()
+    return explain_failure((out / "lammps.out").read_text(), params, out, rc)
+
+
+def explain_failure(text: str, params: CrackParams, out: pathlib.Path, rc: int = 1) -> str:
+    """Why LAMMPS stopped (``text``: its screen output or error), in words, with what
+    to change."""
     tail = "\n".join(text.splitlines()[-5:])
     hint = (f"dt = {params.dt}, eta0 = {params.eta0}, {params.integrator} dt_crit = "
             f"{params.dt_crit:.4f}: try a smaller dt")

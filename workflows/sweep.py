@@ -1050,7 +1050,11 @@ def _run_inprocess(sweep: Sweep, m: Member, sub, world) -> dict | None:
         return None
     msgs = [e for e in errors if e]
     if msgs:
-        msg = _write_failed(work, m, "run", error, msgs[0])
+        from .run import explain_failure
+
+        screen = (work / "lammps.out").read_text() if (work / "lammps.out").is_file() else ""
+        msg = _write_failed(work, m, "run", error,
+                            explain_failure(screen + "\n" + msgs[0], m.params, final))
         _finalize(work, final)
         return {"status": FAILED, "summary": None, "error": msg}
     try:
