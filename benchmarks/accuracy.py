@@ -159,7 +159,9 @@ def main(argv=None) -> int:
     ap.add_argument("--quick", action="store_true", help="smaller scenes (minutes, not tens)")
     ap.add_argument("--questions", default="crack,drift,wave")
     args = ap.parse_args(argv)
-    results = {}
+    # questions not rerun keep their last results
+    old = HERE / "accuracy.json"
+    results = json.loads(old.read_text()) if old.is_file() else {}
     labels = {"crack": ("|v - v_ref| / c_R", 0.005), "drift": ("max |E - E0| / E0", 1e-3),
               "wave": ("relative error of alpha", 0.02)}
     funcs = {"crack": crack_question, "drift": drift_question, "wave": wave_question}
