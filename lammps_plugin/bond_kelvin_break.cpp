@@ -112,6 +112,8 @@ template <int EVFLAG, int NEWTON_BOND, int VDAMP> void BondKelvinBreak::eval()
   // split it between the two velocity half kicks it drives
   const double dtw = update->dt * dissipation_weight;
   const int mode = break_mode;
+  // local copies: the compiler cannot prove the member arrays do not alias f
+  const double *const kk = k, *const rr0 = r0, *const eta = eta0, *const uu = uth;
 
   for (int n = 0; n < nbondlist; n++) {
     const int i1 = bondlist[n][0];
@@ -124,11 +126,11 @@ template <int EVFLAG, int NEWTON_BOND, int VDAMP> void BondKelvinBreak::eval()
     const double delz = x[i1][2] - x[i2][2];
     const double rsq = delx * delx + dely * dely + delz * delz;
     const double r = sqrt(rsq);
-    const double dr = r - r0[type];
+    const double dr = r - rr0[type];
 
     if (mode != BREAK_OFF) {
       const double s = (mode == BREAK_BOTH) ? fabs(dr) : dr;
-      if (s > uth[type]) {
+      if (s > uu[type]) {
         break_bond(n, i1, i2, r, dr);
         continue;
       }
@@ -140,8 +142,8 @@ template <int EVFLAG, int NEWTON_BOND, int VDAMP> void BondKelvinBreak::eval()
     const double dvz = v[i1][2] - v[i2][2];
     const double vn = (delx * dvx + dely * dvy + delz * dvz) * rinv;    // n.(v_i - v_j)
 
-    const double fel = -k[type] * dr * rinv;       // spring force / r
-    const double fdmp = -eta0[type] * vn * rinv;    // dashpot force / r
+    const double fel = -kk[type] * dr * rinv;       // spring force / r
+    const double fdmp = -eta[type] * vn * rinv;    // dashpot force / r
     const double fbond = fel + fdmp;
 
     if (NEWTON_BOND || i1 < nlocal) {
@@ -156,12 +158,12 @@ template <int EVFLAG, int NEWTON_BOND, int VDAMP> void BondKelvinBreak::eval()
     }
 
     // dashpot power eta0 (n.dv)^2, half to each atom
-    const double q = 0.5 * eta0[type] * vn * vn * dtw;
+    const double q = 0.5 * eta[type] * vn * vn * dtw;
     if (NEWTON_BOND || i1 < nlocal) acc[i1][FixKelvinBreakAccounts::HEAT_NEW] += q;
     if (NEWTON_BOND || i2 < nlocal) acc[i2][FixKelvinBreakAccounts::HEAT_NEW] += q;
 
     if (EVFLAG) {
-      const double ebond = eflag_either ? 0.5 * k[type] * dr * dr : 0.0;
+      const double ebond = eflag_either ? 0.5 * kk[type] * dr * dr : 0.0;
       ev_tally(i1, i2, nlocal, NEWTON_BOND, ebond, virial_elastic ? fel : fbond, delx, dely, delz);
     }
 
@@ -398,8 +400,10 @@ void BondKelvinBreak::init_style()
 
 double BondKelvinBreak::equilibrium_distance(int i)
 {
+  // an intact bond is never longer than r0 + u_th: the ghost shell (1.5 x this +
+  // skin) then covers exactly that plus the skin, as BPM styles do
   if (break_mode == BREAK_OFF) return r0[i];
-  return std::max(r0[i], (r0[i] + uth[i]) / 1.5);
+  return (r0[i] + uth[i]) / 1.5;
 }
 
 /* ---------------------------------------------------------------------- */
