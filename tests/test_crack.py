@@ -34,6 +34,7 @@ def test_default_crack_runs_straight_to_the_far_end(short_runs):
     base, runs = short_runs
     s = runs[1]
     assert s["reached_far_edge"] and not s["branched"] and s["n_tips"] == 1
+    assert s["ran_by_itself"] and s["seed_state"] == 1 and s["grip_breaks"] == 0
     ev = read_events(base / "np1" / "events.txt")
     centre = 0.5 * (ev[:, 4].min() + ev[:, 4].max())
     data_x = _strip_x(base / "np1" / "strip.data")
@@ -91,7 +92,7 @@ def test_below_griffith_the_crack_stops_with_the_seed(tmp_path):
     ev = read_events(tmp_path / "events.txt")
     ystart = _strip_y_min(tmp_path / "strip.data")
     assert np.max(ev[:, 5]) - ystart < 15.0 + 1.0
-    assert not s["reached_far_edge"]
+    assert not s["reached_far_edge"] and not s["ran_by_itself"] and s["seed_state"] == 2
     # nothing broke after the cut stopped (the cut front reaches 15 a at t = 75)
     assert np.max(ev[:, 1]) <= 15.0 / 0.2 + 0.05
 

@@ -14,7 +14,8 @@ def CrackParamsDefaults():
 
 def _print_summary(summary: dict) -> None:
     keys = ("delta", "terminal_velocity_cR", "terminal_velocity_err_cR", "terminal_velocity_cT",
-            "branched", "n_tips", "broken_bonds", "energy_balance_residual", "wall_time_s",
+            "ran_by_itself", "branched", "n_tips", "broken_bonds", "grip_breaks",
+            "energy_balance_residual", "wall_time_s",
             "matom_steps_per_s", "run_dir")
     for k in keys:
         if k in summary:

@@ -112,6 +112,10 @@ def write_report(run_dir: str | os.PathLike) -> dict:
                                   (np.asarray(events.x) > positions[:, 0].max() - 3.0))),
         "crack_length": float(s[-1] - y_far[0]) if len(s) else 0.0,
         "reached_far_edge": bool(len(s) and s[-1] > y_far[1] - params["tip_margin"] - 1.0),
+        # 1: the crack outran the seed cut (ran by itself); 2: the cut stopped at its
+        # length; 0: the cut was still the front when the run ended (trapped crack)
+        "seed_state": int(thermo["f_seed[2]"][-1]) if len(thermo["f_seed[2]"]) else None,
+        "ran_by_itself": bool(len(thermo["f_seed[2]"]) and thermo["f_seed[2]"][-1] == 1),
         "energy_balance_residual": books["residual"],
         "c_R": cR, "c_T": cT,
         "wall_time_s": run.get("wall_time_s", math.nan),
