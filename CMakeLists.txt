@@ -33,6 +33,7 @@ add_library(viscocrackplugin MODULE
   lammps_plugin/fix_kelvin_break_seed.cpp
   lammps_plugin/fix_heun.cpp
   lammps_plugin/fix_kelvin_noise.cpp
+  lammps_plugin/fix_nve_2d.cpp
   lammps_plugin/compute_kelvin_break.cpp)
 # LAMMPS's autoloader only loads files whose names end in plugin.so, on every OS
 set_target_properties(viscocrackplugin PROPERTIES PREFIX "" SUFFIX ".so")

@@ -18,6 +18,7 @@
 #include "fix_kelvin_break_seed.h"
 #include "fix_heun.h"
 #include "fix_kelvin_noise.h"
+#include "fix_nve_2d.h"
 
 #include "library.h"
 
@@ -96,6 +97,11 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   p.name = "kelvin/noise";
   p.info = "viscocrack random force per node (the paper's thermal noise)";
   p.creator.v2 = (lammpsplugin_factory2 *) &fix_creator<FixKelvinNoise>;
+  reg(&p, lmp);
+
+  p.name = "nve/2d";
+  p.info = "viscocrack velocity Verlet on x, y only (fix nve + enforce2d in one pass)";
+  p.creator.v2 = (lammpsplugin_factory2 *) &fix_creator<FixViscocrackNVE2D>;
   reg(&p, lmp);
 
   p.style = "compute";

@@ -141,3 +141,18 @@ def test_heun_with_noise_continues_exactly(lmp, tmp_path):
     box = np.array(lmp.extract_box()[1][:2]) - np.array(lmp.extract_box()[0][:2])
     d -= box * np.round(d / box)
     assert np.max(np.abs(d)) < 1e-12
+
+
+def test_nve_2d_is_nve_plus_enforce2d_bit_for_bit(lmp, tmp_path):
+    runs = []
+    for fixes in (["fix int all nve", "fix 2d all enforce2d"], ["fix int all nve/2d"]):
+        lmp.command("clear")
+        lattice_deck(lmp, tmp_path, nx=12, ny=12, eta0=0.5, dt=0.01, style_args="")
+        lmp.command("velocity all create 0.03 4928 dist gaussian mom yes rot no loop geom")
+        lmp.commands_list(fixes)
+        energy_thermo(lmp)
+        lmp.command("run 2000")
+        runs.append((sorted_atoms(lmp, "x"), books(lmp)))
+    assert runs[0][1][2] > 10  # bonds broke
+    assert np.array_equal(runs[0][0], runs[1][0])
+    assert np.array_equal(runs[0][1], runs[1][1])
