@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from conftest import books, energy_thermo, run_lmp, sorted_atoms, total_energy
+from conftest import books, energy_thermo, sorted_atoms, total_energy
 from test_bond_lattice import energy_series, lattice_deck
 from test_bond_two_atoms import exact_damped, setup_two
 from viscocrack.workflows import stability

@@ -456,26 +456,25 @@ def test_mdanalysis_reads_data_file(tmp_path, orientation):
 
 
 def test_lammps_read_data(tmp_path):
-    """LAMMPS read_data reads the file back (PyPI lammps wheel, plain harmonic)."""
-    pytest.importorskip("mpi4py")
-    from mpi4py import MPI  # noqa: F401  (must come before lammps in this wheel)
+    """LAMMPS read_data reads the file back (the installed plugin's kelvin/break)."""
+    from viscocrack.workflows import open_lammps
 
-    lammps_mod = pytest.importorskip("lammps")
     p = StripParams(12, 16, prestrain=0.05, grip_columns=2, seed_bond_type=True)
     s = build_strip(p)
     path = lattice.write_data(s, tmp_path / "strip.data")
 
-    lmp = lammps_mod.lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
+    lmp = open_lammps()
     try:
         for cmd in [
             "units lj",
             "dimension 2",
             "atom_style bond",
             "boundary f f p",
-            "bond_style harmonic",
             "special_bonds lj/coul 1 1 1",
+            "comm_modify vel yes",
             f"read_data {path}",
-            "bond_coeff * 1.0 1.0",
+            "bond_style kelvin/break",
+            "bond_coeff * 1.0 1.0 0.5 0.1",
         ]:
             lmp.command(cmd)
         assert lmp.get_natoms() == s.n_atoms

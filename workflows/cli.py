@@ -58,14 +58,18 @@ def main(argv: list[str] | None = None) -> int:
     run.add_argument("--np", type=int, default=1, help="MPI ranks (mpiexec -n NP)")
     run.add_argument("-o", "--output", default=None, help="run folder (default: runs/crack-<time>)")
     run.add_argument("-q", "--quiet", action="store_true", help="no progress line")
+    from .reproduce import add_reproduce_parser, reproduce_main
     from .sweep import add_sweep_parser, sweep_main
 
     add_sweep_parser(sub)
+    add_reproduce_parser(sub)
     ana = sub.add_parser("analyze", help="regenerate pictures, summary and results.h5 of a run")
     ana.add_argument("run_dir")
     args = parser.parse_args(argv)
     if args.command == "sweep":
         return sweep_main(args)
+    if args.command == "reproduce":
+        return reproduce_main(args)
     if args.command == "run":
         from .run import RunFailed, run_crack
         from .scene import CrackParams

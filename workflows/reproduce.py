@@ -1,0 +1,502 @@
+"""``viscocrack reproduce``: regenerate the figures of Pla et al., "Straight cracks in
+dynamic brittle fracture", from four sweep files (``inputs/sweeps/repro_*.toml``).
+
+* ``repro_velos``    -- Fig. f:velos: terminal velocity / c_R against Delta and strain,
+  several eta0 and W, each curve ending where the crack branches;
+* ``repro_escalado`` -- Fig. f:escalado: eta0 v against eps^2 W_phys, a straight line
+  fitted for v < 0.3 c_R (pooled with the members of ``repro_velos``), its intercept
+  compared with the Griffith prediction (eps^2 W)_0 = 2 K u_th^2 / (a (lambda + 2 mu));
+* ``repro_inertial`` -- Fig. f:inertial: undamped cracks (eta0 = 0, velocity Verlet);
+* ``repro_noise``    -- Fig. f:ruido: noise xi at T = 100 on eta0 = 1, W = 50.
+
+``--quick`` uses the ``repro_*_quick.toml`` variants (shorter strips, fewer points;
+about ten minutes on one core).  Every sweep is resumable: a rerun skips the members
+already finished, so ``viscocrack reproduce`` after a kill only runs what is left and
+just redraws the figures when nothing is.
+
+Outputs (``-o DIR``, default ``runs/reproduce`` or ``runs/reproduce-quick``):
+``DIR/<sweep name>/`` (the sweeps' folders and tables), ``DIR/velos.png``,
+``DIR/escalado.png``, ``DIR/inertial.png``, ``DIR/noise.png`` and ``DIR/numbers.json``
+(every number the figures show).
+
+CLI wiring (in ``workflows/cli.py``)::
+
+    from .reproduce import add_reproduce_parser, reproduce_main
+    add_reproduce_parser(sub)
+    ...
+    if args.command == "reproduce":
+        return reproduce_main(args)
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import pathlib
+import sys
+
+import numpy as np
+
+from . import theory
+
+__all__ = ["FIGURES", "sweep_file", "run_reproduction", "fit_line", "griffith_intercept",
+           "classify", "velos_data", "collapse_data", "plot_velos", "plot_collapse",
+           "plot_shapes", "make_figures", "add_reproduce_parser", "reproduce_main"]
+
+FIGURES = ("velos", "escalado", "inertial", "noise")
+COLLAPSE_VMAX = 0.3  # fit eta0 v vs eps^2 W on the straight cracks with v < 0.3 c_R
+ETA_COLORS = {0.0: "k", 0.5: "tab:blue", 1.0: "tab:orange", 1.5: "tab:green", 2.0: "tab:red"}
+
+
+# ---- files ------------------------------------------------------------------------------
+def _sweeps_dir() -> pathlib.Path:
+    """inputs/sweeps of the installed package (viscocrack/inputs) or of the source tree."""
+    here = pathlib.Path(__file__).resolve().parent
+    for d in (here.parent / "inputs" / "sweeps", here.parent.parent / "inputs" / "sweeps"):
+        if (d / "repro_velos.toml").is_file():
+            return d
+    raise FileNotFoundError("inputs/sweeps/repro_velos.toml not found next to "
+                            f"{here} (is viscocrack installed with its inputs?)")
+
+
+def sweep_file(figure: str, quick: bool = False, folder: str | os.PathLike | None = None
+               ) -> pathlib.Path:
+    """The sweep file of one figure (``repro_<figure>[_quick].toml``)."""
+    d = pathlib.Path(folder) if folder is not None else _sweeps_dir()
+    return d / f"repro_{figure}{'_quick' if quick else ''}.toml"
+
+
+def run_reproduction(output: str | os.PathLike, quick: bool = False, *, figures=FIGURES,
+                     ranks_per_run: int = 1, retry_failed: bool = False, progress: bool = True,
+                     mode: str = "auto", sweeps_folder=None) -> dict[str, pathlib.Path]:
+    """Run (or resume) the sweeps of ``figures``; returns figure -> sweep output folder."""
+    from .sweep import load_sweep, run_sweep
+
+    out = pathlib.Path(output)
+    out.mkdir(parents=True, exist_ok=True)
+    folders = {}
+    for fig in figures:
+        path = sweep_file(fig, quick, sweeps_folder)
+        name = load_sweep(path).name
+        folders[fig] = pathlib.Path(run_sweep(path, ranks_per_run=ranks_per_run,
+                                              retry_failed=retry_failed, progress=progress,
+                                              output=out / name, mode=mode))
+    return folders
+
+
+# ---- numbers ----------------------------------------------------------------------------
+def fit_line(x, y) -> dict:
+    """Least-squares y = slope x + intercept; also R^2 and the x-intercept x0."""
+    x = np.asarray(x, float)
+    y = np.asarray(y, float)
+    n = int(x.size)
+    if n < 2 or np.ptp(x) == 0:
+        return {"n": n, "slope": math.nan, "intercept": math.nan, "r2": math.nan,
+                "x0": math.nan}
+    slope, intercept = np.polyfit(x, y, 1)
+    res = y - (slope * x + intercept)
+    ss_tot = float(np.sum((y - y.mean()) ** 2))
+    r2 = 1.0 - float(np.sum(res ** 2)) / ss_tot if ss_tot > 0 else 1.0
+    return {"n": n, "slope": float(slope), "intercept": float(intercept), "r2": r2,
+            "x0": float(-intercept / slope) if slope != 0 else math.nan}
+
+
+def griffith_intercept(u_th: float = 0.1, K: float = 1.0, a: float = 1.0) -> float:
+    """(eps^2 W_phys)_0 = 2 K u_th^2 / (a (lambda + 2 mu)): where G = Gamma (0.0154)."""
+    return 2.0 * K * u_th ** 2 / (a * (theory.lame_lambda(K) + 2.0 * theory.shear_modulus(K)))
+
+
+def classify(t: dict) -> np.ndarray:
+    """Per row of a sweep table: "failed"/"pending"; "trapped" (the crack never ran
+    ahead of the seed cut: the front moves at the seed's speed); "branched"; "grips"
+    (not branched, but bonds next to the grips broke: the clamped edges failed);
+    "arrested" (no terminal velocity, nothing branched: the crack stopped); or
+    "straight".  A terminal velocity above 1.2 c_R (a few fragments near the far edge
+    stopping the run) counts as none: see :func:`velocity_column`."""
+    n = len(t["id"])
+    out = np.array(["pending"] * n, dtype=object)
+    cR = theory.wave_speed_R(K=1.0)
+    v_all = velocity_column(t)
+    for i in range(n):
+        st = str(t["status"][i])
+        if st != "finished":
+            out[i] = st
+            continue
+        v = float(v_all[i])
+        seed = float(t["seed_speed"][i]) / (float(t["c_R"][i]) if np.isfinite(t["c_R"][i]) else cR)
+        if np.isfinite(v) and v < 1.5 * seed:
+            out[i] = "trapped"
+        elif int(t["branched"][i]) == 1:
+            out[i] = "branched"
+        elif int(t["grip_breaks"][i]) > 0:
+            out[i] = "grips"
+        elif not np.isfinite(v):
+            out[i] = "arrested"
+        else:
+            out[i] = "straight"
+    return out
+
+
+def velocity_column(t: dict, vmax: float = 1.2) -> np.ndarray:
+    """terminal_velocity_cR with values above ``vmax`` c_R (not a crack speed) as NaN."""
+    v = np.asarray(t["terminal_velocity_cR"], float).copy()
+    v[~(v <= vmax)] = np.nan
+    return v
+
+
+def _read(folder) -> dict:
+    from .sweep import read_table
+
+    t = read_table(folder)
+    t["kind"] = classify(t)
+    t["v_cR"] = velocity_column(t)
+    t["folder"] = np.array([str(pathlib.Path(folder) / d) for d in t["dir"]], dtype=object)
+    return t
+
+
+def velos_data(t: dict) -> list[dict]:
+    """One record per (W, eta0) curve: Delta, strain, v/c_R, kind, sorted by Delta, and
+    the branching onset (first Delta whose crack branched, the last straight v)."""
+    curves = []
+    keys = sorted({(int(w), float(e)) for w, e in zip(t["W"], t["eta0"])})
+    for W, eta in keys:
+        sel = (t["W"] == W) & (t["eta0"] == eta) & (t["status"] == "finished")
+        if not np.any(sel):
+            continue
+        o = np.argsort(t["delta"][sel])
+        c = {"W": W, "eta0": eta,
+             "delta": t["delta"][sel][o], "strain": t["strain"][sel][o],
+             "v": t["v_cR"][sel][o], "err": t["terminal_velocity_err_cR"][sel][o],
+             "kind": t["kind"][sel][o], "grip_breaks": t["grip_breaks"][sel][o]}
+        br = np.flatnonzero(c["kind"] == "branched")
+        ok = np.flatnonzero(c["kind"] == "straight")
+        c["branch_delta"] = float(c["delta"][br[0]]) if br.size else math.nan
+        before = ok[ok < br[0]] if br.size else ok
+        c["v_max_straight"] = float(c["v"][before].max()) if before.size else math.nan
+        c["v_first_branched"] = float(c["v"][br[0]]) if br.size else math.nan
+        run = np.flatnonzero(c["kind"] != "trapped")
+        c["trapped_below_delta"] = float(c["delta"][run[0]]) if run.size else math.nan
+        c["trapped_max_delta"] = (float(c["delta"][c["kind"] == "trapped"].max())
+                                  if np.any(c["kind"] == "trapped") else math.nan)
+        curves.append(c)
+    return curves
+
+
+def collapse_data(tables: list[dict], vmax: float = COLLAPSE_VMAX) -> dict:
+    """x = eps^2 W_phys, y = eta0 v / c_R for every running crack (not trapped) with
+    eta0 > 0; the fit uses the straight ones with v < vmax c_R."""
+    xs, ys, etas, kinds = [], [], [], []
+    for t in tables:
+        sel = ((t["status"] == "finished") & (t["eta0"] > 0) & (t["kind"] != "trapped")
+               & np.isfinite(t["v_cR"]))
+        wphys = (t["W"][sel] - 1) * math.sqrt(3) / 2
+        xs.append(t["strain"][sel] ** 2 * wphys)
+        ys.append(t["eta0"][sel] * t["v_cR"][sel])
+        etas.append(t["eta0"][sel])
+        kinds.append(t["kind"][sel])
+    x, y = np.concatenate(xs), np.concatenate(ys)
+    eta, kind = np.concatenate(etas), np.concatenate(kinds)
+    v = np.where(eta > 0, y / np.where(eta > 0, eta, 1), np.nan)
+    use = (kind == "straight") & (v < vmax)
+    fit = fit_line(x[use], y[use])
+    fit["vmax_cR"] = vmax
+    g = griffith_intercept()
+    fit["griffith_x0"] = g
+    fit["x0_over_griffith"] = fit["x0"] / g if np.isfinite(fit["x0"]) else math.nan
+    fit["delta_c_implied"] = (math.sqrt(fit["x0_over_griffith"])
+                              if np.isfinite(fit["x0_over_griffith"]) and fit["x0_over_griffith"] > 0
+                              else math.nan)
+    fit_all = fit_line(x[kind == "straight"], y[kind == "straight"])  # context: every straight crack
+    return {"x": x, "y": y, "eta0": eta, "kind": kind, "used": use, "fit": fit,
+            "fit_all_straight": fit_all}
+
+
+def shape_data(t: dict) -> list[dict]:
+    """Broken bonds, tip velocity and side branches of every finished member."""
+    from viscocrack.analysis.readers import read_events
+    from viscocrack.analysis.tips import crack_path
+
+    import h5py
+
+    out = []
+    for i in np.flatnonzero(t["status"] == "finished"):
+        d = pathlib.Path(t["folder"][i])
+        ev = read_events(d / "events.txt")
+        path = crack_path(ev, axis="y")
+        rec = {"dir": str(d), "strain": float(t["strain"][i]), "delta": float(t["delta"][i]),
+               "eta0": float(t["eta0"][i]), "noise_xi": float(t["noise_xi"][i]),
+               "noise_T": float(t["noise_T"][i]), "W": int(t["W"][i]), "L": int(t["L"][i]),
+               "x": np.asarray(ev.x), "y": np.asarray(ev.y),
+               "v_cR": float(t["v_cR"][i]),
+               "kind": str(t["kind"][i]), "branched": int(t["branched"][i]),
+               "n_tips": int(t["n_tips"][i]), "n_side_branches": int(t["n_side_branches"][i]),
+               "n_side_main": int(len(path.side_positions)),
+               "side_positions": np.asarray(path.side_positions, float),
+               "side_spacing": float(path.side_spacing),
+               "grip_breaks": int(t["grip_breaks"][i]),
+               "reached_far_edge": int(t["reached_far_edge"][i])}
+        rec["vel_pos"] = rec["vel_v"] = np.zeros(0)
+        h5 = d / "results.h5"
+        if h5.is_file():
+            with h5py.File(h5, "r") as f:
+                if "velocity/position" in f:
+                    rec["vel_pos"] = f["velocity/position"][()]
+                    rec["vel_v"] = f["velocity/velocity"][()] / float(t["c_R"][i])
+        out.append(rec)
+    return out
+
+
+# ---- figures ----------------------------------------------------------------------------
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def plot_velos(curves: list[dict], path, title: str = "") -> pathlib.Path:
+    """v/c_R against Delta (top) and strain (bottom), one panel per W, one colour per
+    eta0: filled = straight, X = branched (the curve ends there), open red ring = the
+    grips broke too, down triangle at 0 = trapped (crack never ran ahead of the seed)."""
+    plt = _plt()
+    Ws = sorted({c["W"] for c in curves})
+    fig, axes = plt.subplots(2, max(len(Ws), 1), figsize=(4.2 * max(len(Ws), 1), 7),
+                             squeeze=False, sharey=True)
+    for j, W in enumerate(Ws):
+        for c in (c for c in curves if c["W"] == W):
+            col = ETA_COLORS.get(c["eta0"], None)
+            for row, xk in ((0, "delta"), (1, "strain")):
+                ax = axes[row, j]
+                x, v, k = c[xk], c["v"], c["kind"]
+                br = np.flatnonzero(k == "branched")
+                end = br[0] + 1 if br.size else len(x)
+                line = np.isfinite(v[:end]) & (k[:end] != "trapped")
+                ax.plot(x[:end][line], v[:end][line], "-", color=col, lw=1)
+                s = k == "straight"
+                ax.plot(x[s], v[s], "o", color=col, ms=5,
+                        label=f"eta0={c['eta0']:g}" if row == 0 else None)
+                b = (k == "branched") | (k == "grips")
+                ax.plot(x[b], v[b], "X", color=col, ms=8)
+                g = c["grip_breaks"] > 0
+                ax.plot(x[g], v[g], "o", mfc="none", mec="r", ms=11)
+                tr = k == "trapped"
+                ax.plot(x[tr], np.zeros(tr.sum()), "v", color=col, ms=6)
+                nv = ~np.isfinite(v) & (k != "trapped")
+                ax.plot(x[nv], np.full(nv.sum(), -0.03), "s", mfc="none", mec=col, ms=6)
+        for row, xl in ((0, "Delta = sqrt(G/Gamma)"), (1, "strain eps_x")):
+            ax = axes[row, j]
+            ax.axhline(theory.yoffe_speed() / theory.wave_speed_R(), color="gray", ls=":", lw=1)
+            ax.set_xlabel(xl)
+            ax.set_title(f"W = {W}")
+            ax.grid(alpha=0.3)
+        axes[0, j].set_ylim(-0.06, 1.0)
+        axes[1, j].set_ylim(-0.06, 1.0)
+    axes[0, 0].set_ylabel("terminal velocity / c_R")
+    axes[1, 0].set_ylabel("terminal velocity / c_R")
+    axes[0, 0].legend(fontsize=8, loc="lower right")
+    fig.suptitle((title + "\n" if title else "") + "o straight, X branched (last point), "
+                 "red ring: grips broke, v at 0: trapped, open square: no terminal velocity "
+                 "(arrested / fragmented); dotted: Yoffe 0.684 c_R", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return pathlib.Path(path)
+
+
+def plot_collapse(col: dict, path, title: str = "") -> pathlib.Path:
+    plt = _plt()
+    fit = col["fit"]
+    fig, ax = plt.subplots(figsize=(6, 4.5))
+    for eta in sorted(set(col["eta0"].tolist())):
+        s = col["eta0"] == eta
+        c = ETA_COLORS.get(eta, None)
+        u = s & col["used"]
+        ax.plot(col["x"][u], col["y"][u], "o", color=c, label=f"eta0={eta:g}" if u.any() else None)
+        o = s & ~col["used"]
+        ax.plot(col["x"][o], col["y"][o], "o", mfc="none", color=c,
+                label=None if u.any() else f"eta0={eta:g}")
+    if np.isfinite(fit["slope"]):
+        xx = np.linspace(min(fit["x0"], col["x"].min()) * 0.95, col["x"].max(), 50)
+        ax.plot(xx, fit["slope"] * xx + fit["intercept"], "k-", lw=1,
+                label=f"fit v<{fit['vmax_cR']:g} c_R: slope {fit['slope']:.3g}, "
+                      f"x0 {fit['x0']:.4f}, R2 {fit['r2']:.3f}")
+    ax.axvline(fit["griffith_x0"], color="gray", ls="--", lw=1,
+               label=f"Griffith (eps^2 W)_0 = {fit['griffith_x0']:.4f}")
+    ax.axhline(0, color="gray", lw=0.5)
+    ax.set_xlabel("eps^2 W_phys  [a]   (W_phys = (W-1) sqrt(3)/2)")
+    ax.set_ylabel("eta0 v / c_R")
+    ax.legend(fontsize=7)
+    ax.set_title((title + ": " if title else "") + "filled: fitted (straight, v < 0.3 c_R); open: not fitted",
+                 fontsize=9)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return pathlib.Path(path)
+
+
+def plot_shapes(recs: list[dict], path, label, title: str = "") -> pathlib.Path:
+    """Crack shapes (broken bonds, x across, y along) and tip velocity against position."""
+    plt = _plt()
+    n = max(len(recs), 1)
+    fig, axes = plt.subplots(2, n, figsize=(2.6 * n, 8), squeeze=False,
+                             gridspec_kw={"height_ratios": [3, 1]})
+    for j, r in enumerate(recs):
+        ax = axes[0, j]
+        ax.plot(r["x"], r["y"], ".", ms=1.5, color="k")
+        for yp in r["side_positions"]:
+            ax.axhline(yp, color="tab:red", lw=0.4, alpha=0.6)
+        wphys = (r["W"] - 1) * math.sqrt(3) / 2
+        ax.set_xlim(0, wphys * (1 + r["strain"]))
+        ax.set_ylim(0, r["L"])
+        ax.set_aspect("equal")
+        ax.set_title(f"{label(r)}\n{r['kind']}, tips {r['n_tips']}, side {r['n_side_branches']}",
+                     fontsize=8)
+        ax.set_xlabel("x [a]")
+        axes[1, j].plot(r["vel_pos"], r["vel_v"], "-", lw=0.8)
+        axes[1, j].set_ylim(0, 1.1)
+        axes[1, j].set_xlabel("tip position y [a]")
+        axes[1, j].grid(alpha=0.3)
+    axes[0, 0].set_ylabel("y [a]")
+    axes[1, 0].set_ylabel("tip velocity / c_R")
+    if title:
+        fig.suptitle(title, fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return pathlib.Path(path)
+
+
+def _jsonable(o):
+    if isinstance(o, dict):
+        return {k: _jsonable(v) for k, v in o.items()}
+    if isinstance(o, (list, tuple)):
+        return [_jsonable(v) for v in o]
+    if isinstance(o, np.ndarray):
+        return _jsonable(o.tolist())
+    if isinstance(o, (np.floating, float)):
+        return None if not math.isfinite(float(o)) else float(o)
+    if isinstance(o, np.integer):
+        return int(o)
+    return o
+
+
+def make_figures(folders: dict, output, tag: str = "") -> dict:
+    """Draw the figures of the sweeps in ``folders`` (figure -> sweep folder) into
+    ``output``; returns (and writes to ``output/numbers.json``) the numbers shown."""
+    out = pathlib.Path(output)
+    out.mkdir(parents=True, exist_ok=True)
+    numbers: dict = {"tag": tag, "c_R_over_c_T": theory.wave_speed_R() / theory.wave_speed_T(),
+                     "yoffe_cR": theory.yoffe_speed() / theory.wave_speed_R()}
+    tables = {k: _read(v) for k, v in folders.items()}
+    if "velos" in tables:
+        curves = velos_data(tables["velos"])
+        plot_velos(curves, out / "velos.png", title=f"terminal velocity {tag}")
+        numbers["velos"] = [{k: c[k] for k in ("W", "eta0", "delta", "strain", "v", "err",
+                                                "kind", "grip_breaks", "branch_delta",
+                                                "v_max_straight", "v_first_branched",
+                                                "trapped_max_delta")} for c in curves]
+    pooled = [tables[k] for k in ("velos", "escalado") if k in tables]
+    if pooled:
+        col = collapse_data(pooled)
+        plot_collapse(col, out / "escalado.png", title=f"collapse {tag}")
+        numbers["escalado"] = {"fit": col["fit"], "fit_all_straight": col["fit_all_straight"],
+                               "n_points": int(col["x"].size),
+                               "x": col["x"], "y": col["y"], "eta0": col["eta0"],
+                               "kind": col["kind"], "used": col["used"]}
+    keep = ("strain", "delta", "eta0", "noise_xi", "v_cR", "kind", "branched", "n_tips",
+            "n_side_branches", "n_side_main", "side_positions", "side_spacing",
+            "grip_breaks", "reached_far_edge", "dir")
+    if "inertial" in tables:
+        recs = sorted(shape_data(tables["inertial"]), key=lambda r: r["strain"])
+        plot_shapes(recs, out / "inertial.png",
+                    lambda r: f"strain {r['strain']:g} (Delta {r['delta']:.2f})",
+                    title=f"inertial cracks, eta0 = 0, verlet {tag}")
+        numbers["inertial"] = [{k: r[k] for k in keep} for r in recs]
+    if "noise" in tables:
+        recs = sorted(shape_data(tables["noise"]), key=lambda r: r["noise_xi"])
+        plot_shapes(recs, out / "noise.png",
+                    lambda r: f"xi {r['noise_xi']:g}, T {r['noise_T']:g}",
+                    title=f"noise, eta0 = 1, W = 50, strain {recs[0]['strain'] if recs else '?'}"
+                          f" {tag}; red lines: side branches off the main crack")
+        numbers["noise"] = [{k: r[k] for k in keep} for r in recs]
+    (out / "numbers.json").write_text(json.dumps(_jsonable(numbers), indent=1))
+    return numbers
+
+
+# ---- CLI --------------------------------------------------------------------------------
+def add_reproduce_parser(subparsers) -> argparse.ArgumentParser:
+    """Add the ``reproduce`` command to a ``viscocrack`` subparsers object."""
+    p = subparsers.add_parser(
+        "reproduce", help="regenerate the paper's figures from the repro_*.toml sweeps",
+        description="Run (or resume) inputs/sweeps/repro_{velos,escalado,inertial,noise}"
+                    "[_quick].toml and draw velos.png, escalado.png, inertial.png and "
+                    "noise.png with numbers.json (docs/REPRODUCTION.md).")
+    _add_arguments(p)
+    return p
+
+
+def _add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--quick", action="store_true",
+                   help="the reduced *_quick.toml sweeps (about 10 minutes on one core)")
+    p.add_argument("-o", "--output", default=None,
+                   help="output folder (default runs/reproduce or runs/reproduce-quick)")
+    p.add_argument("--figures", default=",".join(FIGURES),
+                   help=f"comma-separated subset of {','.join(FIGURES)}")
+    p.add_argument("--ranks-per-run", type=int, default=1, metavar="K")
+    p.add_argument("--retry-failed", action="store_true")
+    p.add_argument("--mode", choices=("auto", "serial", "mpi"), default="auto")
+    p.add_argument("--plot-only", action="store_true",
+                   help="draw the figures from what the sweeps have finished; run nothing")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress line")
+
+
+def reproduce_main(args) -> int:
+    """Run ``viscocrack reproduce``; returns the exit status (0 ok, 2 bad arguments)."""
+    from .sweep import SweepError, load_sweep
+
+    figs = [f.strip() for f in args.figures.split(",") if f.strip()]
+    bad = [f for f in figs if f not in FIGURES]
+    if bad:
+        print(f"viscocrack reproduce: unknown figure(s) {bad}; choose from {FIGURES}",
+              file=sys.stderr)
+        return 2
+    out = pathlib.Path(args.output or ("runs/reproduce-quick" if args.quick else "runs/reproduce"))
+    try:
+        if args.plot_only:
+            folders = {f: out / load_sweep(sweep_file(f, args.quick)).name for f in figs}
+            folders = {f: d for f, d in folders.items() if (d / "table.h5").is_file()}
+        else:
+            folders = run_reproduction(out, args.quick, figures=figs,
+                                       ranks_per_run=args.ranks_per_run,
+                                       retry_failed=args.retry_failed,
+                                       progress=not args.quiet, mode=args.mode)
+    except (SweepError, FileNotFoundError) as exc:
+        print(f"viscocrack reproduce: {exc}", file=sys.stderr)
+        return 2
+    for var in ("PMI_RANK", "PMIX_RANK", "OMPI_COMM_WORLD_RANK"):  # ensemble: rank 0 draws
+        if os.environ.get(var, "0") not in ("", "0"):
+            return 0
+    nums = make_figures(folders, out, tag="(--quick)" if args.quick else "")
+    print(f"figures and numbers.json in {out}")
+    fit = nums.get("escalado", {}).get("fit")
+    if fit:
+        print(f"  collapse fit (v < {fit['vmax_cR']:g} c_R, {fit['n']} points): slope "
+              f"{fit['slope']:.4g}, intercept {fit['intercept']:.4g}, R^2 {fit['r2']:.4f}, "
+              f"x0 {fit['x0']:.4g} vs Griffith {fit['griffith_x0']:.4g}")
+    return 0
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(prog="python -m viscocrack.workflows.reproduce",
+                                description=__doc__.split("\n\n")[0])
+    _add_arguments(p)
+    return reproduce_main(p.parse_args(argv))
+
+
+if __name__ == "__main__":
+    sys.exit(main())
