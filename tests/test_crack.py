@@ -156,3 +156,31 @@ def test_a_run_that_blows_up_stops_with_a_clear_message(tmp_path):
     assert "dt_crit = 0.2910: try a smaller dt" in str(err.value)
     # what was written stays
     assert (tmp_path / "log.lammps").stat().st_size > 0 and (tmp_path / "strip.data").exists()
+
+
+def test_an_interrupted_run_resumes_to_the_same_crack(tmp_path):
+    """Kill a run after its restart files exist, resume it: the same broken bonds at the
+    same steps as the uninterrupted run, and the same terminal velocity."""
+    import signal
+    import sys
+    import time
+
+    p = CrackParams(W=50, L=100, tmax=800, dump_every=0, restart_every=1000)
+    ref = run_crack(p, tmp_path / "ref", progress=False)
+    code = ("from viscocrack.workflows.scene import CrackParams; "
+            "from viscocrack.workflows.run import run_crack; "
+            "run_crack(CrackParams(W=50, L=100, tmax=800, dump_every=0, restart_every=1000), "
+            f"{str(tmp_path / 'cut')!r}, progress=False)")
+    proc = subprocess.Popen([sys.executable, "-c", code], stderr=subprocess.DEVNULL)
+    t0 = time.time()
+    while not (tmp_path / "cut" / "crack.restart.b").exists() and time.time() - t0 < 120:
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGINT)
+    proc.wait()
+    assert not (tmp_path / "cut" / "summary.json").exists()  # it did not finish
+    s = run_crack(p, tmp_path / "cut", progress=False, resume=True)
+    a, b = read_events(tmp_path / "ref" / "events.txt"), read_events(tmp_path / "cut" / "events.txt")
+    assert np.array_equal(a[:, [0, 2, 3]], b[:, [0, 2, 3]])
+    assert s["terminal_velocity_cR"] == pytest.approx(ref["terminal_velocity_cR"], rel=1e-9)
+    assert s["energy_balance_residual"] < 1e-3
+    assert (tmp_path / "cut" / "log.resume.1.lammps").exists()

@@ -58,6 +58,9 @@ def main(argv: list[str] | None = None) -> int:
     run.add_argument("--np", type=int, default=1, help="MPI ranks (mpiexec -n NP)")
     run.add_argument("-o", "--output", default=None, help="run folder (default: runs/crack-<time>)")
     run.add_argument("-q", "--quiet", action="store_true", help="no progress line")
+    run.add_argument("--resume", metavar="RUN_DIR", default=None,
+                     help="continue an interrupted run from its newest restart file "
+                          "(parameters from its params.json)")
     from .reproduce import add_reproduce_parser, reproduce_main
     from .sweep import add_sweep_parser, sweep_main
 
@@ -73,6 +76,21 @@ def main(argv: list[str] | None = None) -> int:
     if args.command == "run":
         from .run import RunFailed, run_crack
         from .scene import CrackParams
+
+        if args.resume:
+            import json
+            import pathlib
+
+            fields = json.loads((pathlib.Path(args.resume) / "params.json").read_text())
+            keep = {k: v for k, v in fields.items() if k in CrackParams.__dataclass_fields__}
+            try:
+                summary = run_crack(CrackParams(**keep), args.resume, np=args.np,
+                                    progress=not args.quiet, resume=True)
+            except (RunFailed, FileNotFoundError) as exc:
+                print(f"viscocrack run: {exc}", file=sys.stderr)
+                return 1
+            _print_summary(summary)
+            return 0
 
         try:
             params = CrackParams(W=args.W, L=args.L, eta0=args.eta0, strain=args.strain,

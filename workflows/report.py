@@ -76,7 +76,7 @@ def write_report(run_dir: str | os.PathLike) -> dict:
     params = json.loads((out / "params.json").read_text())
     run = json.loads((out / "run.json").read_text()) if (out / "run.json").is_file() else {}
     events = read_events(out / "events.txt")
-    thermo = read_thermo(out / "log.lammps")
+    thermo = _run_thermo(out)
     books = energy_books(thermo)
 
     cR = theory.wave_speed_R(K=params["K"])
@@ -145,6 +145,21 @@ def write_report(run_dir: str | os.PathLike) -> dict:
     _atomic_write(out / "summary.json",
                   lambda p: pathlib.Path(p).write_text(json.dumps(summary, indent=2) + "\n"))
     return summary
+
+
+def _run_thermo(out: pathlib.Path) -> dict:
+    """Thermo of the run and of its resumed parts, each step once (a resumed part
+    repeats the step of its restart file: the later rows win)."""
+    from viscocrack.analysis.readers import read_thermo
+    from .run import run_logs
+
+    parts = [read_thermo(p) for p in run_logs(out)]
+    merged = {k: np.asarray(v) for k, v in parts[0].items()}
+    for part in parts[1:]:
+        start = part["Step"][0]
+        keep = merged["Step"] < start
+        merged = {k: np.concatenate([merged[k][keep], np.asarray(part[k])]) for k in merged}
+    return merged
 
 
 def _strip_positions(data: pathlib.Path) -> np.ndarray:

@@ -16,7 +16,8 @@ from .demo import deck_path
 from .lattice import build_strip, write_data
 from .scene import CrackParams
 
-__all__ = ["run_crack", "new_run_dir", "last_step", "explain_failure", "RunFailed"]
+__all__ = ["run_crack", "new_run_dir", "last_step", "first_step", "run_logs", "latest_restart",
+           "explain_failure", "RunFailed"]
 
 THERMO_COLUMNS = ("Step", "Time", "KinEng", "E_bond", "c_kb[1]", "c_kb[2]", "c_kb[3]",
                   "f_seed[1]", "f_seed[2]", "v_tip", "v_wnoise", "CPULeft")
@@ -89,7 +90,7 @@ def _parse_thermo(line: str) -> dict | None:
 
 
 def run_crack(params: CrackParams, outdir: str | os.PathLike | None = None, *, np: int = 1,
-              progress: bool = True, analyze: bool = True) -> dict:
+              progress: bool = True, analyze: bool = True, resume: bool = False) -> dict:
     """Run the crack scene and write the run folder.
 
     Parameters
@@ -104,6 +105,10 @@ def run_crack(params: CrackParams, outdir: str | os.PathLike | None = None, *, n
         Show the status line on stderr.
     analyze : bool
         Write crack.png, velocity.png, summary.json and results.h5 afterwards.
+    resume : bool
+        Continue the run in ``outdir`` from its newest restart file (crack.restart.a/b,
+        written every restart_every steps) to its time limit; events are appended,
+        the log goes to log.resume.N.lammps.
 
     Returns
     -------
@@ -115,13 +120,32 @@ def run_crack(params: CrackParams, outdir: str | os.PathLike | None = None, *, n
     out = pathlib.Path(outdir) if outdir is not None else new_run_dir()
     out.mkdir(parents=True, exist_ok=True)
     strip = build_strip(params.strip_params())
-    write_data(strip, out / "strip.data")
-    (out / "params.json").write_text(json.dumps(params.as_dict(), indent=2) + "\n")
+    restart = None
+    if resume:
+        restart = latest_restart(out)
+        if restart is None:
+            raise FileNotFoundError(f"{out} has no restart file (crack.restart.a/b) to resume from")
+        n = len(list(out.glob("log.resume.*.lammps"))) + 1
+        log = f"log.resume.{n}.lammps"
+    else:
+        write_data(strip, out / "strip.data")
+        (out / "params.json").write_text(json.dumps(params.as_dict(), indent=2) + "\n")
+        log = "log.lammps"
 
     cmd = [lammps_env.lmp_executable(), "-in", str(deck_path("in.crack.lmp")),
-           "-log", "log.lammps", "-nocite", "-var", "data", "strip.data"]
+           "-log", log, "-nocite", "-var", "data", "strip.data"]
     for k, v in params.deck_vars().items():
         cmd += ["-var", k, v]
+    # the geometry of the seed and the stop comes from the strip as built, so that a
+    # resumed run (whose atoms have moved) uses the same line and far edge
+    x, y = strip.positions[:, 0], strip.positions[:, 1]
+    geometry = {"xcut": 0.5 * (x.min() + x.max()), "ycut": y.min(),
+                "ystop": y.max() - params.tip_margin,
+                "band": 0.5 * (x.max() - x.min()) - 3.0}
+    for k, v in geometry.items():
+        cmd += ["-var", k, repr(float(v))]
+    if restart is not None:
+        cmd += ["-var", "restart", restart.name]
     if np > 1:
         cmd = [lammps_env.mpiexec(), "-n", str(np)] + cmd
     if params.dt_force and params.dt > params.dt_crit:
@@ -131,7 +155,7 @@ def run_crack(params: CrackParams, outdir: str | os.PathLike | None = None, *, n
     y_edges = strip.positions[:, 1]
     bar = _Progress(float(y_edges.max() - y_edges.min()), float(y_edges.min())) if progress else None
     t0 = time.perf_counter()
-    with open(out / "lammps.out", "w") as screen:
+    with open(out / "lammps.out", "a" if resume else "w") as screen:
         proc = subprocess.Popen(cmd, cwd=out, env=lammps_env.lammps_environment(),
                                 stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
                                 bufsize=1)
@@ -158,7 +182,7 @@ def run_crack(params: CrackParams, outdir: str | os.PathLike | None = None, *, n
     if rc != 0:
         raise RunFailed(_failure_message(out, params, rc))
 
-    steps = last_step(out / "log.lammps")
+    steps = sum(last_step(p) - first_step(p) for p in run_logs(out))
     run_info = {"wall_time_s": wall, "steps": steps, "n_atoms": strip.n_atoms, "np": np,
                 "matom_steps_per_s": strip.n_atoms * steps / wall / 1e6 if wall > 0 else math.nan}
     (out / "run.json").write_text(json.dumps(run_info, indent=2) + "\n")
@@ -188,6 +212,27 @@ def explain_failure(text: str, params: CrackParams, out: pathlib.Path, rc: int =
         return (f"the run blew up: atoms of an intact bond flew apart beyond the ghost cutoff "
                 f"({hint}); files written so far are kept in {out}:\n{tail}")
     return f"LAMMPS exited with {rc}; files kept in {out}:\n{tail}"
+
+
+def latest_restart(out: pathlib.Path) -> pathlib.Path | None:
+    """The newest of the run's periodic restart files, or None."""
+    files = [p for p in (out / "crack.restart.a", out / "crack.restart.b") if p.is_file()]
+    return max(files, key=lambda p: p.stat().st_mtime) if files else None
+
+
+def run_logs(out: pathlib.Path) -> list[pathlib.Path]:
+    """log.lammps and the logs of its resumed parts, in order."""
+    resumed = sorted(out.glob("log.resume.*.lammps"), key=lambda p: int(p.name.split(".")[2]))
+    return [p for p in [out / "log.lammps", *resumed] if p.is_file()]
+
+
+def first_step(log: pathlib.Path) -> int:
+    """First thermo step of a crack-deck log (0 if none)."""
+    for line in log.read_text().splitlines():
+        row = _parse_thermo(line)
+        if row is not None:
+            return int(row["Step"])
+    return 0
 
 
 def last_step(log: pathlib.Path) -> int:
