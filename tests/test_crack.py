@@ -175,7 +175,8 @@ def test_an_interrupted_run_resumes_to_the_same_crack(tmp_path):
     t0 = time.time()
     while not (tmp_path / "cut" / "crack.restart.b").exists() and time.time() - t0 < 120:
         time.sleep(0.05)
-    proc.send_signal(signal.SIGINT)
+    # SIGTERM: SIGINT may be ignored in a background job (CI)
+    proc.send_signal(signal.SIGTERM)
     proc.wait()
     assert not (tmp_path / "cut" / "summary.json").exists()  # it did not finish
     s = run_crack(p, tmp_path / "cut", progress=False, resume=True)

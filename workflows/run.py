@@ -7,6 +7,7 @@ import json
 import math
 import os
 import pathlib
+import signal
 import subprocess
 import sys
 import time
@@ -156,9 +157,12 @@ def run_crack(params: CrackParams, outdir: str | os.PathLike | None = None, *, n
     bar = _Progress(float(y_edges.max() - y_edges.min()), float(y_edges.min())) if progress else None
     t0 = time.perf_counter()
     with open(out / "lammps.out", "a" if resume else "w") as screen:
+        # own process group: the wheel's lmp is a Python wrapper around the binary, and
+        # both must stop when this run is interrupted (Ctrl-C or SIGTERM)
         proc = subprocess.Popen(cmd, cwd=out, env=lammps_env.lammps_environment(),
                                 stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                                bufsize=1)
+                                bufsize=1, start_new_session=True)
+        old_term = _on_sigterm_raise()
         try:
             for line in proc.stdout:
                 screen.write(line)
@@ -166,16 +170,11 @@ def run_crack(params: CrackParams, outdir: str | os.PathLike | None = None, *, n
                 if row is not None and bar is not None:
                     bar.update(row)
             rc = proc.wait()
-        except KeyboardInterrupt:
-            # the wheel's lmp is a Python wrapper that may ignore SIGINT: terminate, then kill
-            proc.terminate()
-            try:
-                proc.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                proc.kill()
-                proc.wait()
-            raise
+        except (KeyboardInterrupt, _Terminated):
+            _stop_group(proc)
+            raise KeyboardInterrupt from None
         finally:
+            _restore_sigterm(old_term)
             if bar is not None:
                 bar.close()
     wall = time.perf_counter() - t0
@@ -193,6 +192,41 @@ def run_crack(params: CrackParams, outdir: str | os.PathLike | None = None, *, n
     summary = write_report(out)
     summary["run_dir"] = str(out)
     return summary
+
+
+class _Terminated(Exception):
+    """SIGTERM arrived while LAMMPS was running."""
+
+
+def _on_sigterm_raise():
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        return None
+
+    def handler(signum, frame):
+        raise _Terminated()
+
+    return signal.signal(signal.SIGTERM, handler)
+
+
+def _restore_sigterm(old) -> None:
+    if old is not None:
+        signal.signal(signal.SIGTERM, old)
+
+
+def _stop_group(proc: subprocess.Popen) -> None:
+    """Terminate LAMMPS and its wrapper (their process group), then kill if needed."""
+    for sig, wait in ((signal.SIGTERM, 10), (signal.SIGKILL, 10)):
+        try:
+            os.killpg(proc.pid, sig)
+        except ProcessLookupError:
+            return
+        try:
+            proc.wait(timeout=wait)
+            return
+        except subprocess.TimeoutExpired:
+            continue
 
 
 def _failure_message(out: pathlib.Path, params: CrackParams, rc: int) -> str:
