@@ -170,9 +170,12 @@ def run_crack(params: CrackParams, outdir: str | os.PathLike | None = None, *, n
                 if row is not None and bar is not None:
                     bar.update(row)
             rc = proc.wait()
-        except (KeyboardInterrupt, _Terminated):
+        except _Terminated:
             _stop_group(proc)
             raise KeyboardInterrupt from None
+        except BaseException:  # Ctrl-C, or a caller's own signal handler (sweeps)
+            _stop_group(proc)
+            raise
         finally:
             _restore_sigterm(old_term)
             if bar is not None:
@@ -203,6 +206,8 @@ def _on_sigterm_raise():
 
     if threading.current_thread() is not threading.main_thread():
         return None
+    if signal.getsignal(signal.SIGTERM) is not signal.SIG_DFL:
+        return None  # the caller handles SIGTERM itself (e.g. a sweep)
 
     def handler(signum, frame):
         raise _Terminated()
