@@ -80,7 +80,6 @@ per node and unit time and with the measured per-node power.
 from __future__ import annotations
 
 import math
-import os
 import pathlib
 from dataclasses import dataclass
 
@@ -89,6 +88,7 @@ import numpy as np
 from viscocrack.workflows import theory
 
 from .readers import read_thermo
+from .files import atomic_savefig as _savefig
 
 __all__ = [
     "EnergyBudget",
@@ -645,19 +645,6 @@ def heat_h5_group(hm: HeatMap, heating: dict | None = None, tip_map: HeatMap | N
 # ---------------------------------------------------------------------------
 
 
-def _savefig(fig, path):
-    import tempfile
-
-    path = pathlib.Path(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix="." + path.name + ".", suffix=".tmp")
-    os.close(fd)
-    try:
-        fig.savefig(tmp, dpi=120, format="png")
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-    return path
 
 
 def plot_energy_budget(budget: EnergyBudget, path=None):

@@ -250,6 +250,25 @@ def _is_number(tok):
     return True
 
 
+def read_positions(data: str | os.PathLike) -> np.ndarray:
+    """Atom x, y (N, 2) of a LAMMPS data file, in the order of its Atoms section
+    (columns ``id mol type x y z``, atom_style bond), without MDAnalysis."""
+    path = _need_file(data, "LAMMPS data file")
+    xy, in_atoms = [], False
+    for line in path.read_text().splitlines():
+        if line.startswith("Atoms"):
+            in_atoms = True
+            continue
+        if in_atoms and line.strip():
+            if line[0].isalpha():
+                break
+            parts = line.split()
+            xy.append((float(parts[3]), float(parts[4])))
+    if not xy:
+        raise ValueError(f"{path}: no Atoms section with atom_style bond rows")
+    return np.array(xy)
+
+
 def read_thermo_runs(logfile: str | os.PathLike) -> list[dict[str, np.ndarray]]:
     """The thermo blocks of a LAMMPS log file, one dict per run.
 

@@ -116,9 +116,7 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import pathlib
-import tempfile
 import warnings
 from dataclasses import dataclass
 
@@ -128,6 +126,7 @@ from MDAnalysis.analysis.base import AnalysisBase
 from viscocrack.workflows import theory
 
 from .readers import Events, read_events, read_thermo, universe
+from .files import atomic_savefig as _atomic_savefig
 from .tips import TipTrack, tip_track
 
 __all__ = [
@@ -800,17 +799,6 @@ class StressField(AnalysisBase):
 # ---------------------------------------------------------------------------
 
 
-def _atomic_savefig(fig, path):
-    path = pathlib.Path(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix="." + path.name + ".", suffix=".tmp")
-    os.close(fd)
-    try:
-        fig.savefig(tmp, dpi=120, format="png")
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-    return path
 
 
 def _frame_index(results, frame):

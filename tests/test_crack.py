@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from conftest import NPROC, read_events
-from viscocrack.analysis.readers import read_events as read_events_an
+from viscocrack.analysis.readers import read_events as read_events_an, read_positions
 from viscocrack.analysis.tips import tip_history
 from viscocrack.workflows import lammps_env
 from viscocrack.workflows.demo import deck_path
@@ -37,7 +37,7 @@ def test_default_crack_runs_straight_to_the_far_end(short_runs):
     assert s["ran_by_itself"] and s["seed_state"] == 1 and s["grip_breaks"] == 0
     ev = read_events(base / "np1" / "events.txt")
     centre = 0.5 * (ev[:, 4].min() + ev[:, 4].max())
-    data_x = _strip_x(base / "np1" / "strip.data")
+    data_x = read_positions(base / "np1" / "strip.data")[:, 0]
     assert abs(centre - 0.5 * (data_x.min() + data_x.max())) < 0.5
     assert np.max(np.abs(ev[:, 4] - 0.5 * (data_x.min() + data_x.max()))) < 2.0
     # it ran by itself: the seed was released by the crack, long before the far edge
@@ -54,19 +54,6 @@ def test_default_crack_runs_straight_to_the_far_end(short_runs):
     for key in ("delta", "terminal_velocity_cR", "terminal_velocity_cT", "terminal_velocity_err_cR",
                 "branched", "wall_time_s", "matom_steps_per_s"):
         assert key in summary
-
-
-def _strip_x(path):
-    xs, on = [], False
-    for line in path.read_text().splitlines():
-        if line.startswith("Atoms"):
-            on = True
-            continue
-        if on and line.strip():
-            if line[0].isalpha():
-                break
-            xs.append(float(line.split()[3]))
-    return np.array(xs)
 
 
 @pytest.mark.mpi
@@ -90,24 +77,11 @@ def test_below_griffith_the_crack_stops_with_the_seed(tmp_path):
     assert p.delta < 1
     s = run_crack(p, tmp_path, progress=False)
     ev = read_events(tmp_path / "events.txt")
-    ystart = _strip_y_min(tmp_path / "strip.data")
+    ystart = read_positions(tmp_path / "strip.data")[:, 1].min()
     assert np.max(ev[:, 5]) - ystart < 15.0 + 1.0
     assert not s["reached_far_edge"] and not s["ran_by_itself"] and s["seed_state"] == 2
     # nothing broke after the cut stopped (the cut front reaches 15 a at t = 75)
     assert np.max(ev[:, 1]) <= 15.0 / 0.2 + 0.05
-
-
-def _strip_y_min(path):
-    ys, on = [], False
-    for line in path.read_text().splitlines():
-        if line.startswith("Atoms"):
-            on = True
-            continue
-        if on and line.strip():
-            if line[0].isalpha():
-                break
-            ys.append(float(line.split()[4]))
-    return min(ys)
 
 
 @pytest.mark.parametrize("kwargs,message", [

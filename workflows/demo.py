@@ -82,37 +82,35 @@ def run_demo(params: DemoParams, outdir: str | pathlib.Path) -> dict:
     if proc.returncode != 0:
         raise RuntimeError(f"LAMMPS failed (exit {proc.returncode}); see {out / 'log.lammps'}")
 
-    ev = np.loadtxt(out / "events.txt", comments="#", ndmin=2).reshape(-1, 8)
+    from viscocrack.analysis.readers import read_events
+
+    events = read_events(out / "events.txt")
     summary = {
         "params": dataclasses.asdict(params),
         "delta": float(theory.delta(params.strain, params.W, params.u_th)),
-        "broken_bonds": int(len(ev)),
-        "crack_top_y": float(ev[:, 5].max()) if len(ev) else None,
+        "broken_bonds": int(len(events)),
+        "crack_top_y": float(np.max(events.y)) if len(events) else None,
         "strip_top_y": float(strip.positions[:, 1].max()),
         "wall_time_s": wall,
         "matom_steps_per_s": strip.n_atoms * params.steps / wall / 1e6,
     }
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
-    _plot(strip, ev, out / "crack.png", summary)
+    _plot(strip, events, out / "crack.png", summary)
     return summary
 
 
-def _plot(strip, ev, path, summary):
+def _plot(strip, events, path, summary):
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from viscocrack.analysis.files import atomic_savefig
+    from viscocrack.analysis.tips import plot_crack
+
     fig, ax = plt.subplots(figsize=(3.2, 8))
-    p = strip.positions
-    ax.plot(p[:, 0], p[:, 1], ",", color="0.7")
-    if len(ev):
-        sc = ax.scatter(ev[:, 4], ev[:, 5], c=ev[:, 1], s=6, cmap="viridis")
-        fig.colorbar(sc, ax=ax, label="time of breaking")
-    ax.set_aspect("equal")
-    ax.set_xlabel("x / a")
-    ax.set_ylabel("y / a")
+    plot_crack(events, lattice_positions=strip.positions, ax=ax)
     ax.set_title(f"broken bonds, Delta = {summary['delta']:.2f}")
     fig.tight_layout()
-    fig.savefig(path, dpi=130)
+    atomic_savefig(fig, path)
     plt.close(fig)

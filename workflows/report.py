@@ -13,25 +13,17 @@ import json
 import math
 import os
 import pathlib
-import tempfile
 
 import numpy as np
+
+from viscocrack.analysis.files import atomic_write as _atomic_write
+from viscocrack.analysis.readers import read_positions
 
 from . import theory
 
 __all__ = ["write_report", "energy_books"]
 
 
-def _atomic_write(path: pathlib.Path, writer) -> None:
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name + ".", suffix=".tmp")
-    os.close(fd)
-    try:
-        writer(tmp)
-        os.chmod(tmp, 0o644)  # mkstemp makes 0600
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
 
 
 def energy_books(thermo: dict) -> dict:
@@ -65,7 +57,7 @@ def write_report(run_dir: str | os.PathLike) -> dict:
     dict
         The summary written to ``summary.json``.
     """
-    from viscocrack.analysis.readers import read_events, read_thermo
+    from viscocrack.analysis.readers import read_events
     from viscocrack.analysis.tips import crack_path, plot_crack, tip_history
     from viscocrack.analysis.velocity import terminal_velocity, tip_velocity
 
@@ -83,7 +75,7 @@ def write_report(run_dir: str | os.PathLike) -> dict:
     cT = theory.wave_speed_T(K=params["K"])
     t, s = tip_history(events, axis="y")
     path = crack_path(events, axis="y")
-    positions = _strip_positions(out / "strip.data")
+    positions = read_positions(out / "strip.data")
     y_far = (float(positions[:, 1].min()), float(positions[:, 1].max()))
     try:
         term = terminal_velocity(t, s, s_far=y_far[1])
@@ -160,22 +152,6 @@ def _run_thermo(out: pathlib.Path) -> dict:
         keep = merged["Step"] < start
         merged = {k: np.concatenate([merged[k][keep], np.asarray(part[k])]) for k in merged}
     return merged
-
-
-def _strip_positions(data: pathlib.Path) -> np.ndarray:
-    """Atom x, y of the data file (N, 2)."""
-    xy, in_atoms = [], False
-    for line in data.read_text().splitlines():
-        if line.startswith("Atoms"):
-            in_atoms = True
-            continue
-        if in_atoms:
-            if line.strip() and line[0].isalpha():
-                break
-            parts = line.split()
-            if len(parts) >= 6:
-                xy.append((float(parts[3]), float(parts[4])))
-    return np.array(xy).reshape(-1, 2)
 
 
 def _lammps_performance(log: pathlib.Path) -> float | None:
