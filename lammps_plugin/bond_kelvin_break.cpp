@@ -14,6 +14,7 @@
 
 #include "atom.h"
 #include "comm.h"
+#include "domain.h"
 #include "error.h"
 #include "force.h"
 #include "memory.h"
@@ -81,51 +82,93 @@ void BondKelvinBreak::compute(int eflag, int vflag)
       for (int j = 0; j < 6; j++) vdamp[i][j] = 0.0;
   }
 
-  if (want_vdamp) {
-    if (evflag) {
-      if (force->newton_bond) eval<1, 1, 1>(); else eval<1, 0, 1>();
-    } else {
-      if (force->newton_bond) eval<0, 1, 1>(); else eval<0, 0, 1>();
-    }
-  } else {
-    if (evflag) {
-      if (force->newton_bond) eval<1, 1, 0>(); else eval<1, 0, 0>();
-    } else {
-      if (force->newton_bond) eval<0, 1, 0>(); else eval<0, 0, 0>();
-    }
+  // 2^4 instances; only the fast path (no energy/virial, no damping virial) runs on
+  // most steps
+  const int nb = force->newton_bond, d2 = domain->dimension == 2;
+  const int sel = (evflag ? 8 : 0) | (nb ? 4 : 0) | (want_vdamp ? 2 : 0) | (d2 ? 1 : 0);
+  switch (sel) {
+    case 0: eval<0, 0, 0, 0>(); break;
+    case 1: eval<0, 0, 0, 1>(); break;
+    case 2: eval<0, 0, 1, 0>(); break;
+    case 3: eval<0, 0, 1, 1>(); break;
+    case 4: eval<0, 1, 0, 0>(); break;
+    case 5: eval<0, 1, 0, 1>(); break;
+    case 6: eval<0, 1, 1, 0>(); break;
+    case 7: eval<0, 1, 1, 1>(); break;
+    case 8: eval<1, 0, 0, 0>(); break;
+    case 9: eval<1, 0, 0, 1>(); break;
+    case 10: eval<1, 0, 1, 0>(); break;
+    case 11: eval<1, 0, 1, 1>(); break;
+    case 12: eval<1, 1, 0, 0>(); break;
+    case 13: eval<1, 1, 0, 1>(); break;
+    case 14: eval<1, 1, 1, 0>(); break;
+    default: eval<1, 1, 1, 1>(); break;
   }
 }
 
 /* ---------------------------------------------------------------------- */
 
-template <int EVFLAG, int NEWTON_BOND, int VDAMP> void BondKelvinBreak::eval()
+namespace {
+// LAMMPS's per-atom and bond-list arrays are contiguous blocks behind their row
+// pointers; indexing the block saves one dependent load per access
+struct dbl3_t { double x, y, z; };
+struct int3_t { int a, b, t; };
+}    // namespace
+
+template <int EVFLAG, int NEWTON_BOND, int VDAMP, int TWO_D> void BondKelvinBreak::eval()
 {
-  double **x = atom->x;
-  double **v = atom->v;
-  double **f = atom->f;
   const int nlocal = atom->nlocal;
-  int **bondlist = neighbor->bondlist;
   const int nbondlist = neighbor->nbondlist;
-  double **acc = accounts->acc;
+  if (nbondlist == 0) return;
+  const auto *const x = (const dbl3_t *) atom->x[0];
+  const auto *const v = (const dbl3_t *) atom->v[0];
+  auto *const f = (dbl3_t *) atom->f[0];
+  const auto *const bondlist = (const int3_t *) neighbor->bondlist[0];
+  double *const heat = accounts->heat;
+  double *const heat_last = accounts->heat_last;
 
   // dashpot work of this evaluation over one step; the books (fix KELVIN/BREAK/ACCOUNTS)
   // split it between the two velocity half kicks it drives
-  const double dtw = update->dt * dissipation_weight;
+  const double hdtw = 0.5 * update->dt * dissipation_weight;
   const int mode = break_mode;
   // local copies: the compiler cannot prove the member arrays do not alias f
   const double *const kk = k, *const rr0 = r0, *const eta = eta0, *const uu = uth;
 
-  for (int n = 0; n < nbondlist; n++) {
-    const int i1 = bondlist[n][0];
-    const int i2 = bondlist[n][1];
-    const int type = bondlist[n][2];
-    if (type <= 0) continue;
+  // LAMMPS lists the bonds atom by atom (bondlist[n][0] is the atom that owns the
+  // bond), so the first atom's force and heat are summed in registers over its run of
+  // bonds and stored once, which breaks the store-to-load chain through f[i1]
+  int cur = -1;
+  double fx1 = 0.0, fy1 = 0.0, fz1 = 0.0, q1 = 0.0;
+  auto flush = [&]() {
+    if (cur >= 0 && (NEWTON_BOND || cur < nlocal)) {
+      f[cur].x += fx1;
+      f[cur].y += fy1;
+      if (!TWO_D) f[cur].z += fz1;
+      heat[cur] += q1;
+      heat_last[cur] += q1;
+    }
+    fx1 = fy1 = fz1 = q1 = 0.0;
+  };
 
-    const double delx = x[i1][0] - x[i2][0];
-    const double dely = x[i1][1] - x[i2][1];
-    const double delz = x[i1][2] - x[i2][2];
+  for (int n = 0; n < nbondlist; n++) {
+    const int i1 = bondlist[n].a;
+    const int i2 = bondlist[n].b;
+    const int type = bondlist[n].t;
+    if (type <= 0) continue;
+    if (i1 != cur) {
+      flush();
+      cur = i1;
+    }
+
+    // 2D: all z are equal (LAMMPS keeps them in the plane), so the z terms vanish
+    const double delx = x[i1].x - x[i2].x;
+    const double dely = x[i1].y - x[i2].y;
+    const double delz = TWO_D ? 0.0 : x[i1].z - x[i2].z;
     const double rsq = delx * delx + dely * dely + delz * delz;
+    // 1/r^2 is divided out while the square root runs: the forces need r only in the
+    // spring term, so the two long-latency operations overlap instead of chaining
     const double r = sqrt(rsq);
+    const double rinv2 = 1.0 / rsq;
     const double dr = r - rr0[type];
 
     if (mode != BREAK_OFF) {
@@ -136,31 +179,28 @@ template <int EVFLAG, int NEWTON_BOND, int VDAMP> void BondKelvinBreak::eval()
       }
     }
 
-    const double rinv = 1.0 / r;
-    const double dvx = v[i1][0] - v[i2][0];
-    const double dvy = v[i1][1] - v[i2][1];
-    const double dvz = v[i1][2] - v[i2][2];
-    const double vn = (delx * dvx + dely * dvy + delz * dvz) * rinv;    // n.(v_i - v_j)
+    const double dvx = v[i1].x - v[i2].x;
+    const double dvy = v[i1].y - v[i2].y;
+    const double dvz = TWO_D ? 0.0 : v[i1].z - v[i2].z;
+    const double rdv = delx * dvx + dely * dvy + delz * dvz;    // r n.(v_i - v_j)
 
-    const double fel = -kk[type] * dr * rinv;       // spring force / r
-    const double fdmp = -eta[type] * vn * rinv;    // dashpot force / r
+    const double fel = -kk[type] * dr * r * rinv2;    // spring force / r
+    const double fdmp = -eta[type] * rdv * rinv2;     // dashpot force / r
     const double fbond = fel + fdmp;
 
-    if (NEWTON_BOND || i1 < nlocal) {
-      f[i1][0] += delx * fbond;
-      f[i1][1] += dely * fbond;
-      f[i1][2] += delz * fbond;
-    }
+    fx1 += delx * fbond;
+    fy1 += dely * fbond;
+    if (!TWO_D) fz1 += delz * fbond;
+    // dashpot power eta0 (n.dv)^2 = -fdmp (r n.dv), half to each atom
+    const double q = -hdtw * fdmp * rdv;
+    q1 += q;
     if (NEWTON_BOND || i2 < nlocal) {
-      f[i2][0] -= delx * fbond;
-      f[i2][1] -= dely * fbond;
-      f[i2][2] -= delz * fbond;
+      f[i2].x -= delx * fbond;
+      f[i2].y -= dely * fbond;
+      if (!TWO_D) f[i2].z -= delz * fbond;
+      heat[i2] += q;
+      heat_last[i2] += q;
     }
-
-    // dashpot power eta0 (n.dv)^2, half to each atom
-    const double q = 0.5 * eta[type] * vn * vn * dtw;
-    if (NEWTON_BOND || i1 < nlocal) acc[i1][FixKelvinBreakAccounts::HEAT_NEW] += q;
-    if (NEWTON_BOND || i2 < nlocal) acc[i2][FixKelvinBreakAccounts::HEAT_NEW] += q;
 
     if (EVFLAG) {
       const double ebond = eflag_either ? 0.5 * kk[type] * dr * dr : 0.0;
@@ -182,6 +222,7 @@ template <int EVFLAG, int NEWTON_BOND, int VDAMP> void BondKelvinBreak::eval()
       }
     }
   }
+  flush();
 }
 
 /* ----------------------------------------------------------------------
@@ -221,11 +262,10 @@ void BondKelvinBreak::break_bond(int n, int i1, int i2, double r, double dr)
   // step: the energy that leaves is the mean of U at the last two evaluations,
   // U(r) - K dr (dr/dt) dt/2 to second order, with dr/dt = n.(v_i - v_j) at the
   // half step.  A bond broken in setup had done no work: U(r).
-  double **acc = accounts->acc;
   double **x = atom->x;
   double **v = atom->v;
   // The dashpot's last evaluation drove two half kicks but the books assumed a next
-  // evaluation would close it (see FixKelvinBreakAccounts::end_of_step_books): its
+  // evaluation would close it (see FixKelvinBreakAccounts::setup_pre_force): its
   // work is dt P (5/4, not 1/4 + 3/4), P = eta0 (n.dv)^2; dt/4 P goes on now.
   // Heun: breaking at the predictor evaluation leaves the bond's force in half of the
   // velocity update (as Verlet's half kick), at the final evaluation in all of it.
@@ -243,9 +283,9 @@ void BondKelvinBreak::break_bond(int n, int i1, int i2, double r, double dr)
   for (int e = 0; e < 2; e++) {
     const int i = ends[e];
     if (newton_bond || i < nlocal) {
-      acc[i][FixKelvinBreakAccounts::BROKEN_ENERGY] += eb;
-      acc[i][FixKelvinBreakAccounts::HEAT] += qb;
-      acc[i][FixKelvinBreakAccounts::BROKEN_COUNT] += 1.0;
+      accounts->broken[i][0] += eb;
+      accounts->heat[i] += qb;
+      accounts->broken[i][1] += 1.0;
     }
   }
 

@@ -59,7 +59,7 @@ class BondKelvinBreak : public Bond {
   FixKelvinBreakEvents *events;
 
   void allocate();
-  template <int EVFLAG, int NEWTON_BOND, int VDAMP> void eval();
+  template <int EVFLAG, int NEWTON_BOND, int VDAMP, int TWO_D> void eval();
 };
 
 }    // namespace LAMMPS_NS

@@ -120,13 +120,12 @@ void ComputeKelvinBreakAtom::compute_peratom()
   }
   if (force->newton_bond) comm->reverse_comm(this);
 
-  double **acc = find_accounts(modify, error, "kelvin/break/atom")->acc;
+  auto books = find_accounts(modify, error, "kelvin/break/atom");
+  books->collect_ghosts();
   const int *mask = atom->mask;
   for (int i = 0; i < nlocal; i++) {
     if (mask[i] & groupbit) {
-      out[i][0] = acc[i][FixKelvinBreakAccounts::HEAT];
-      out[i][1] = acc[i][FixKelvinBreakAccounts::BROKEN_ENERGY];
-      out[i][2] = acc[i][FixKelvinBreakAccounts::BROKEN_COUNT];
+      for (int c = 0; c < FixKelvinBreakAccounts::NPUBLIC; c++) out[i][c] = books->value(i, c);
     } else {
       for (int c = 0; c < NCOLS; c++) out[i][c] = 0.0;
     }

@@ -185,13 +185,13 @@ void FixViscocrackHeun::evaluate_forces()
   for (int i = 0; i < nall; i++) f[i][0] = f[i][1] = f[i][2] = 0.0;
 
   if (kbond) kbond->integrator_mode = BondKelvinBreak::HEUN_FINAL;
+  if (books) books->clear_last();    // this evaluation is booked with the next step
   if (force->pair && force->pair->compute_flag) force->pair->compute(eflag, vflag);
   if (force->bond) force->bond->compute(eflag, vflag);
   if (force->angle) force->angle->compute(eflag, vflag);
   if (force->dihedral) force->dihedral->compute(eflag, vflag);
   if (force->improper) force->improper->compute(eflag, vflag);
   if (force->newton) comm->reverse_comm();
-  if (books) books->collect_ghosts();
   // this evaluation starts the next step: noise draws that step's numbers
   for (auto f : force_fixes) {
     auto noise = dynamic_cast<FixKelvinNoise *>(f);

@@ -12,23 +12,29 @@
 #include "output.h"
 #include "update.h"
 
+#include <cstring>
+
 using namespace LAMMPS_NS;
 using namespace FixConst;
 
 /* ---------------------------------------------------------------------- */
 
+// values per atom that migrate (and go into restart files): heat, heat_last,
+// broken[2], dvkick[3]
+static constexpr int NPACK = 7;
+// values per ghost summed into its owner: heat, heat_last, broken[2]
+static constexpr int NREVERSE = 4;
+
 FixKelvinBreakAccounts::FixKelvinBreakAccounts(LAMMPS *_lmp, int narg, char **arg) :
-    Fix(_lmp, narg, arg), acc(nullptr), heun_mode(0), dvkick(nullptr), vtmp(nullptr),
-    vsave(nullptr), nmax_tmp(0), kick_step(-1), swapped(0), capture(0)
+    Fix(_lmp, narg, arg), heat(nullptr), heat_last(nullptr), broken(nullptr), heun_mode(0),
+    pending_weight(0.0), dvkick(nullptr), vtmp(nullptr), vsave(nullptr), nmax_tmp(0),
+    kick_step(-1), swapped(0), capture(0), continuation(0), ghosts_dirty(0)
 {
   if (narg != 3) error->all(FLERR, "Fix KELVIN/BREAK/ACCOUNTS takes no arguments");
   restart_global = 1;
   restart_peratom = 1;
-  peratom_flag = 1;
-  size_peratom_cols = NPUBLIC;
-  peratom_freq = 1;
-  maxexchange = NCOLS + 3;
-  comm_reverse = NCOLS;
+  maxexchange = NPACK;
+  comm_reverse = NREVERSE;
   comm_forward = 3;
   create_attribute = 1;    // atoms created mid-run start with empty books
   nevery = 1;
@@ -44,7 +50,9 @@ FixKelvinBreakAccounts::~FixKelvinBreakAccounts()
   if (copymode) return;
   atom->delete_callback(id, Atom::GROW);
   atom->delete_callback(id, Atom::RESTART);
-  memory->destroy(acc);
+  memory->destroy(heat);
+  memory->destroy(heat_last);
+  memory->destroy(broken);
   memory->destroy(dvkick);
   memory->destroy(vtmp);
   memory->destroy(vsave);
@@ -52,38 +60,56 @@ FixKelvinBreakAccounts::~FixKelvinBreakAccounts()
 
 int FixKelvinBreakAccounts::setmask()
 {
-  // PRE_FORCE only so that LAMMPS calls setup_pre_force (pre_force itself is empty)
-  return POST_NEIGHBOR | PRE_FORCE | POST_FORCE | END_OF_STEP | MIN_POST_FORCE;
+  return PRE_EXCHANGE | POST_NEIGHBOR | PRE_FORCE | POST_FORCE | END_OF_STEP |
+      MIN_PRE_EXCHANGE | MIN_PRE_NEIGHBOR | MIN_POST_FORCE;
 }
 
 void FixKelvinBreakAccounts::init()
 {
-  array_atom = acc;
   if (utils::strmatch(update->integrate_style, "^respa"))
     error->all(FLERR, "Bond style kelvin/break does not support run_style respa");
 }
 
 /* ----------------------------------------------------------------------
-   ghost rows collect newton_bond contributions (bond loop, seed cuts); they
-   are zero from each neighbor build (new ghosts) and after every collection
+   Ghost rows collect newton_bond contributions (bond loop, seed cuts).  The
+   ghosts of one neighbor build stay the same atoms until the next one, so the
+   rows are summed into their owners only when the books are read, before atoms
+   migrate, and at the end of a run -- not every step.  They are zero from each
+   build and after every collection.
 ------------------------------------------------------------------------- */
 
 void FixKelvinBreakAccounts::clear_ghosts()
 {
   const int nlocal = atom->nlocal;
   const int nall = nlocal + atom->nghost;
-  for (int i = nlocal; i < nall; i++)
-    for (int j = 0; j < NCOLS; j++) acc[i][j] = 0.0;
+  for (int i = nlocal; i < nall; i++) {
+    heat[i] = heat_last[i] = 0.0;
+    broken[i][0] = broken[i][1] = 0.0;
+  }
 }
 
 void FixKelvinBreakAccounts::collect_ghosts()
 {
+  if (!ghosts_dirty) return;
   if (force->newton_bond) comm->reverse_comm(this);
   clear_ghosts();
+  ghosts_dirty = 0;
 }
 
+void FixKelvinBreakAccounts::clear_last()
+{
+  const int nall = atom->nlocal + atom->nghost;
+  if (nall > 0) memset(heat_last, 0, sizeof(double) * nall);
+}
+
+void FixKelvinBreakAccounts::setup_pre_exchange() { collect_ghosts(); }
+void FixKelvinBreakAccounts::pre_exchange() { collect_ghosts(); }
+void FixKelvinBreakAccounts::min_pre_exchange() { collect_ghosts(); }
 void FixKelvinBreakAccounts::setup_post_neighbor() { clear_ghosts(); }
 void FixKelvinBreakAccounts::post_neighbor() { clear_ghosts(); }
+// the minimizer calls no post_neighbor hooks
+void FixKelvinBreakAccounts::setup_pre_neighbor() { if (update->whichflag == 2) clear_ghosts(); }
+void FixKelvinBreakAccounts::min_pre_neighbor() { clear_ghosts(); }
 
 /* ---------------------------------------------------------------------- */
 
@@ -98,16 +124,35 @@ void FixKelvinBreakAccounts::grow_tmp()
   }
 }
 
+/* ----------------------------------------------------------------------
+   Velocity Verlet with dashpots evaluated at u_k = v(k-1/2) changes the kinetic
+   energy by exactly -dt/4 sum_k u_k.C.(v(k-1/2) + 2 v(k) + v(k+1/2)).  To second
+   order in dt this is  dt/4 P_0 + dt sum_{0<k<n} P_k + 3 dt/4 P_n  at step n, with
+   P_k = u_k.C.u_k the power of evaluation k: 3/4 of each evaluation is booked at
+   once and 1/4 at the next one; the setup evaluation of a fresh run books 1/4.
+   (Booking P_k dt at once leaves an O(dt) error (P_0 - P_n) dt/4 in the balance.)
+   The sum telescopes: heat holds every evaluation whole, heat_last the latest,
+   and the books are heat - heat_last/4, so no pass over the atoms is needed per
+   step beyond clearing heat_last.
+   Heun: each of the two evaluations of a step has weight dt/2 (set by fix heun
+   through the bond's dissipation_weight) and is booked whole; the evaluation at the
+   end of a step (x', v') is the first one of the next step, so fix heun clears
+   heat_last before it and it stays pending (weight 1) until that step.
+------------------------------------------------------------------------- */
+
 void FixKelvinBreakAccounts::setup_pre_force(int)
 {
   swapped = 0;
+  ghosts_dirty = 1;
   const int nlocal = atom->nlocal;
-  if (heun_mode) {
-    // Heun: the setup evaluation is the first evaluation of the next step
-    for (int i = 0; i < nlocal; i++) acc[i][HEAT_NEW] = 0.0;
-    return;
+  continuation = update->whichflag == 1 && !heun_mode && kick_step == update->ntimestep;
+  if (!continuation) {
+    // a fresh start: what the last evaluation still had pending is dropped
+    for (int i = 0; i < nlocal; i++) heat[i] -= pending_weight * heat_last[i];
   }
-  if (kick_step != update->ntimestep) return;
+  pending_weight = 0.0;
+  clear_last();
+  if (!continuation) return;
 
   // dashpots of the setup evaluation see v(n) - dv = v(n-1/2), as in the step that made f(n)
   grow_tmp();
@@ -130,42 +175,33 @@ void FixKelvinBreakAccounts::setup(int)
       for (int c = 0; c < 3; c++) v[i][c] = vsave[i][c];
     swapped = 0;
   }
-  collect_ghosts();
-  if (!heun_mode) book(kick_step == update->ntimestep);
+  if (heun_mode) {
+    // the setup evaluation is the first of the next step, booked at its end
+    pending_weight = 1.0;
+    return;
+  }
+  const int nall = atom->nlocal + atom->nghost;
+  if (continuation) {
+    // the setup evaluation repeats the last one of the previous run, whose 1/4 is
+    // still pending: book none of it again
+    for (int i = 0; i < nall; i++) heat[i] -= heat_last[i];
+  } else {
+    // the setup evaluation of a fresh run books 1/4, pending until the first step's
+    // evaluation (at step 0 no work has been done yet)
+    for (int i = 0; i < nall; i++) heat[i] -= 0.75 * heat_last[i];
+  }
+  pending_weight = 0.25;
 }
 
-/* ----------------------------------------------------------------------
-   Velocity Verlet with dashpots evaluated at u_k = v(k-1/2) changes the kinetic
-   energy by exactly -dt/4 sum_k u_k.C.(v(k-1/2) + 2 v(k) + v(k+1/2)).  To second
-   order in dt this is  dt/4 P_0 + dt sum_{0<k<n} P_k + 3 dt/4 P_n  at step n, with
-   P_k = u_k.C.u_k the power of evaluation k: 3/4 of each evaluation is booked at
-   once and 1/4 at the next one; the setup evaluation of a fresh run books 1/4.
-   (Booking P_k dt at once leaves an O(dt) error (P_0 - P_n) dt/4 in the balance.)
-   Heun: each of the two evaluations of a step has weight dt/2 (set by fix heun
-   through the bond's dissipation_weight) and is booked whole.
-------------------------------------------------------------------------- */
-
-void FixKelvinBreakAccounts::book(int continuation)
+void FixKelvinBreakAccounts::pre_force(int)
 {
-  const int nlocal = atom->nlocal;
-  for (int i = 0; i < nlocal; i++) {
-    double *a = acc[i];
-    if (heun_mode) {
-      a[HEAT] += a[HEAT_NEW];
-    } else if (!update->setupflag) {
-      a[HEAT] += a[HEAT_PENDING] + 0.75 * a[HEAT_NEW];
-      a[HEAT_PENDING] = 0.25 * a[HEAT_NEW];
-    } else if (!continuation) {
-      a[HEAT_PENDING] = 0.25 * a[HEAT_NEW];
-    }
-    a[HEAT_NEW] = 0.0;
-  }
+  clear_last();
+  ghosts_dirty = 1;
 }
 
 void FixKelvinBreakAccounts::post_force(int)
 {
-  collect_ghosts();
-  book(0);
+  pending_weight = heun_mode ? 1.0 : 0.25;
   // last step of the run, or a restart will be written: record the half kick
   const bigint step = update->ntimestep;
   capture = !heun_mode && (step == update->laststep ||
@@ -180,11 +216,15 @@ void FixKelvinBreakAccounts::post_force(int)
 
 void FixKelvinBreakAccounts::end_of_step()
 {
+  const bigint step = update->ntimestep;
+  // after fix heun's second evaluation too; a restart file gets whole books
+  if (step == update->laststep || (output->restart_flag && step == output->next_restart))
+    collect_ghosts();
   if (!capture) return;
   double **v = atom->v;
   for (int i = 0; i < atom->nlocal; i++)
     for (int c = 0; c < 3; c++) dvkick[i][c] = v[i][c] - vtmp[i][c];
-  kick_step = update->ntimestep;
+  kick_step = step;
   capture = 0;
 }
 
@@ -193,8 +233,13 @@ void FixKelvinBreakAccounts::min_setup(int) { min_post_force(0); }
 void FixKelvinBreakAccounts::min_post_force(int)
 {
   // no dynamics: dashpot power of minimizer iterations is not energy dissipated
+  ghosts_dirty = 1;
   collect_ghosts();
-  for (int i = 0; i < atom->nlocal; i++) acc[i][HEAT_NEW] = 0.0;
+  for (int i = 0; i < atom->nlocal; i++) {
+    heat[i] -= heat_last[i];
+    heat_last[i] = 0.0;
+  }
+  pending_weight = 0.0;
   kick_step = -1;
 }
 
@@ -203,16 +248,17 @@ void FixKelvinBreakAccounts::min_post_force(int)
 void FixKelvinBreakAccounts::write_restart(FILE *fp)
 {
   if (comm->me != 0) return;
-  double list[1] = {(double) kick_step};
+  double list[2] = {(double) kick_step, pending_weight};
   int size = sizeof(list);
   fwrite(&size, sizeof(int), 1, fp);
-  fwrite(list, sizeof(double), 1, fp);
+  fwrite(list, sizeof(double), 2, fp);
 }
 
 void FixKelvinBreakAccounts::restart(char *buf)
 {
   auto list = (double *) buf;
   kick_step = (bigint) list[0];
+  pending_weight = list[1];
 }
 
 /* ---------------------------------------------------------------------- */
@@ -244,8 +290,12 @@ void FixKelvinBreakAccounts::unpack_forward_comm(int n, int first, double *buf)
 int FixKelvinBreakAccounts::pack_reverse_comm(int n, int first, double *buf)
 {
   int m = 0;
-  for (int i = first; i < first + n; i++)
-    for (int j = 0; j < NCOLS; j++) buf[m++] = acc[i][j];
+  for (int i = first; i < first + n; i++) {
+    buf[m++] = heat[i];
+    buf[m++] = heat_last[i];
+    buf[m++] = broken[i][0];
+    buf[m++] = broken[i][1];
+  }
   return m;
 }
 
@@ -254,7 +304,10 @@ void FixKelvinBreakAccounts::unpack_reverse_comm(int n, int *list, double *buf)
   int m = 0;
   for (int i = 0; i < n; i++) {
     const int j = list[i];
-    for (int c = 0; c < NCOLS; c++) acc[j][c] += buf[m++];
+    heat[j] += buf[m++];
+    heat_last[j] += buf[m++];
+    broken[j][0] += buf[m++];
+    broken[j][1] += buf[m++];
   }
 }
 
@@ -262,10 +315,11 @@ void FixKelvinBreakAccounts::unpack_reverse_comm(int n, int *list, double *buf)
 
 void FixKelvinBreakAccounts::totals(double *out)
 {
+  collect_ghosts();
   double local[NPUBLIC] = {0.0, 0.0, 0.0};
   const int nlocal = atom->nlocal;
   for (int i = 0; i < nlocal; i++)
-    for (int j = 0; j < NPUBLIC; j++) local[j] += acc[i][j];
+    for (int j = 0; j < NPUBLIC; j++) local[j] += value(i, j);
   MPI_Allreduce(local, out, NPUBLIC, MPI_DOUBLE, MPI_SUM, world);
   out[BROKEN_COUNT] *= 0.5;    // each broken bond was counted at both atoms
 }
@@ -274,45 +328,59 @@ void FixKelvinBreakAccounts::totals(double *out)
 
 void FixKelvinBreakAccounts::grow_arrays(int nmax)
 {
-  memory->grow(acc, nmax, NCOLS, "kelvin/break/accounts:acc");
+  memory->grow(heat, nmax, "kelvin/break/accounts:heat");
+  memory->grow(heat_last, nmax, "kelvin/break/accounts:heat_last");
+  memory->grow(broken, nmax, 2, "kelvin/break/accounts:broken");
   memory->grow(dvkick, nmax, 3, "kelvin/break/accounts:dvkick");
-  array_atom = acc;
 }
 
 void FixKelvinBreakAccounts::copy_arrays(int i, int j, int)
 {
-  for (int c = 0; c < NCOLS; c++) acc[j][c] = acc[i][c];
+  heat[j] = heat[i];
+  heat_last[j] = heat_last[i];
+  broken[j][0] = broken[i][0];
+  broken[j][1] = broken[i][1];
   for (int c = 0; c < 3; c++) dvkick[j][c] = dvkick[i][c];
 }
 
 void FixKelvinBreakAccounts::set_arrays(int i)
 {
-  for (int c = 0; c < NCOLS; c++) acc[i][c] = 0.0;
+  heat[i] = heat_last[i] = 0.0;
+  broken[i][0] = broken[i][1] = 0.0;
   for (int c = 0; c < 3; c++) dvkick[i][c] = 0.0;
 }
 
 int FixKelvinBreakAccounts::pack_exchange(int i, double *buf)
 {
-  for (int c = 0; c < NCOLS; c++) buf[c] = acc[i][c];
-  for (int c = 0; c < 3; c++) buf[NCOLS + c] = dvkick[i][c];
-  return NCOLS + 3;
+  buf[0] = heat[i];
+  buf[1] = heat_last[i];
+  buf[2] = broken[i][0];
+  buf[3] = broken[i][1];
+  for (int c = 0; c < 3; c++) buf[4 + c] = dvkick[i][c];
+  return NPACK;
 }
 
 int FixKelvinBreakAccounts::unpack_exchange(int nlocal, double *buf)
 {
-  for (int c = 0; c < NCOLS; c++) acc[nlocal][c] = buf[c];
-  for (int c = 0; c < 3; c++) dvkick[nlocal][c] = buf[NCOLS + c];
-  return NCOLS + 3;
+  heat[nlocal] = buf[0];
+  heat_last[nlocal] = buf[1];
+  broken[nlocal][0] = buf[2];
+  broken[nlocal][1] = buf[3];
+  for (int c = 0; c < 3; c++) dvkick[nlocal][c] = buf[4 + c];
+  return NPACK;
 }
 
 int FixKelvinBreakAccounts::pack_restart(int i, double *buf)
 {
   // first value: number of values of this fix for this atom, itself included
-  buf[0] = NCOLS + 4;
-  for (int c = 0; c < NCOLS; c++) buf[c + 1] = acc[i][c];
+  buf[0] = NPACK + 1;
+  buf[1] = heat[i];
+  buf[2] = heat_last[i];
+  buf[3] = broken[i][0];
+  buf[4] = broken[i][1];
   const int valid = (kick_step == update->ntimestep);
-  for (int c = 0; c < 3; c++) buf[NCOLS + 1 + c] = valid ? dvkick[i][c] : 0.0;
-  return NCOLS + 4;
+  for (int c = 0; c < 3; c++) buf[5 + c] = valid ? dvkick[i][c] : 0.0;
+  return NPACK + 1;
 }
 
 void FixKelvinBreakAccounts::unpack_restart(int nlocal, int nth)
@@ -321,14 +389,17 @@ void FixKelvinBreakAccounts::unpack_restart(int nlocal, int nth)
   int m = 0;
   for (int i = 0; i < nth; i++) m += static_cast<int>(extra[nlocal][m]);
   m++;
-  for (int c = 0; c < NCOLS; c++) acc[nlocal][c] = extra[nlocal][m++];
+  heat[nlocal] = extra[nlocal][m++];
+  heat_last[nlocal] = extra[nlocal][m++];
+  broken[nlocal][0] = extra[nlocal][m++];
+  broken[nlocal][1] = extra[nlocal][m++];
   for (int c = 0; c < 3; c++) dvkick[nlocal][c] = extra[nlocal][m++];
 }
 
-int FixKelvinBreakAccounts::size_restart(int) { return NCOLS + 4; }
-int FixKelvinBreakAccounts::maxsize_restart() { return NCOLS + 4; }
+int FixKelvinBreakAccounts::size_restart(int) { return NPACK + 1; }
+int FixKelvinBreakAccounts::maxsize_restart() { return NPACK + 1; }
 
 double FixKelvinBreakAccounts::memory_usage()
 {
-  return (double) atom->nmax * (NCOLS + 3) * sizeof(double) + (double) nmax_tmp * 6 * sizeof(double);
+  return (double) atom->nmax * (NPACK) * sizeof(double) + (double) nmax_tmp * 6 * sizeof(double);
 }

@@ -18,20 +18,21 @@ namespace LAMMPS_NS {
 
 class FixKelvinBreakAccounts : public Fix {
  public:
-  // public columns first; HEAT_NEW holds the dashpot power times dt of the
-  // evaluations since the last booking, HEAT_PENDING the part of the last
-  // evaluation not yet on the books (velocity Verlet)
-  enum { HEAT = 0, BROKEN_ENERGY = 1, BROKEN_COUNT = 2, NPUBLIC = 3, HEAT_NEW = 3,
-         HEAT_PENDING = 4, NCOLS = 5 };
+  enum { HEAT = 0, BROKEN_ENERGY = 1, BROKEN_COUNT = 2, NPUBLIC = 3 };
 
   FixKelvinBreakAccounts(class LAMMPS *, int, char **);
   ~FixKelvinBreakAccounts() override;
   int setmask() override;
   void init() override;
+  void setup_pre_exchange() override;
+  void pre_exchange() override;
+  void min_pre_exchange() override;
   void setup_post_neighbor() override;
   void post_neighbor() override;
+  void setup_pre_neighbor() override;
+  void min_pre_neighbor() override;
   void setup_pre_force(int) override;
-  void pre_force(int) override {}
+  void pre_force(int) override;
   void setup(int) override;
   void post_force(int) override;
   void end_of_step() override;
@@ -57,23 +58,31 @@ class FixKelvinBreakAccounts : public Fix {
 
   void totals(double *out);    // global sums of the public columns (collective)
   void collect_ghosts();       // newton_bond: sum ghost rows into their owners, clear them
+  void clear_last();           // heat_last = 0 on local and ghost atoms
+  // public column c of local atom i (call collect_ghosts() first)
+  double value(int i, int c) const
+  {
+    return c == HEAT ? heat[i] - pending_weight * heat_last[i] : broken[i][c - 1];
+  }
 
-  double **acc;     // [nmax][NCOLS]
-  int heun_mode;    // set by fix heun: every evaluation is booked whole at the next post_force
+  // Written by the bond style in its force loop: every evaluation's dashpot work is
+  // added whole to heat and to heat_last (cleared before each evaluation); the part of
+  // heat_last not booked yet (pending_weight) is subtracted when the books are read.
+  double *heat;        // [nmax]
+  double *heat_last;   // [nmax]
+  double **broken;     // [nmax][2]: elastic energy carried away by broken bonds, their number
+  int heun_mode;       // set by fix heun: every evaluation is booked whole
 
  private:
-  // Velocity Verlet evaluates the dashpots with v(n-1/2).  The setup evaluation of a
-  // run that continues at step n (same process, or from a restart written at n) only
-  // has v(n); the last half kick dv = v(n) - v(n-1/2), recorded on the last step of a
-  // run and on restart steps, gives it back the velocities the run would have used.
+  double pending_weight;    // 1/4 after a Verlet evaluation, 1 under Heun, 0 in minimization
   double **dvkick;    // [nmax][3], migrates and goes into restarts
   double **vtmp;      // [nmax][3], v(n-1/2) between post_force and end_of_step
   double **vsave;     // v(n) saved around the setup evaluation
   int nmax_tmp;
   bigint kick_step;    // step at which dvkick is valid, -1 if none
-  int swapped, capture;
+  int swapped, capture, continuation;
+  int ghosts_dirty;    // ghost rows may hold values not yet summed into their owners
   void clear_ghosts();
-  void book(int continuation);
   void grow_tmp();
 };
 

@@ -149,6 +149,8 @@ void FixKelvinBreakSeed::cut()
   int dim;
   const double *r0 = (const double *) bond->extract("r0", dim);
   bigint mine = 0;
+  // only periodic directions can put two copies of a midpoint at different places
+  const int wrap = domain->periodicity[axis] || domain->periodicity[perp];
   for (int n = 0; n < nbondlist; n++) {
     if (bondlist[n][2] <= 0) continue;
     const int i1 = bondlist[n][0], i2 = bondlist[n][1];
@@ -161,7 +163,7 @@ void FixKelvinBreakSeed::cut()
       xm[c] = x[i1][c] - 0.5 * dx[c];
       rsq += dx[c] * dx[c];
     }
-    domain->remap(xm);
+    if (wrap) domain->remap(xm);
     if (fabs(xm[perp] - line) >= 0.5 * fabs(dx[perp])) continue;
     if (xm[axis] >= front) continue;
     const double r = sqrt(rsq);

@@ -44,34 +44,60 @@ void FixViscocrackNVE2D::reset_dt()
 {
   dtv = update->dt;
   dtf = 0.5 * update->dt * force->ftm2v;
+  dtfm_type.assign(atom->ntypes + 1, 0.0);
+  if (atom->mass)
+    for (int t = 1; t <= atom->ntypes; t++)
+      if (atom->mass_setflag[t]) dtfm_type[t] = dtf / atom->mass[t];
+}
+
+namespace {
+// per-atom arrays are contiguous blocks behind their row pointers
+struct dbl3_t { double x, y, z; };
+}    // namespace
+
+template <int RMASS> void FixViscocrackNVE2D::kick_drift()
+{
+  const int nlocal = atom->nlocal;
+  if (nlocal == 0) return;
+  auto *const x = (dbl3_t *) atom->x[0];
+  auto *const v = (dbl3_t *) atom->v[0];
+  const auto *const f = (const dbl3_t *) atom->f[0];
+  const int *mask = atom->mask, *type = atom->type;
+  const double *rmass = atom->rmass;
+  const double *dtfm_t = dtfm_type.data();
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    const double dtfm = RMASS ? dtf / rmass[i] : dtfm_t[type[i]];
+    v[i].x += dtfm * f[i].x;
+    v[i].y += dtfm * f[i].y;
+    x[i].x += dtv * v[i].x;
+    x[i].y += dtv * v[i].y;
+  }
+}
+
+template <int RMASS> void FixViscocrackNVE2D::kick()
+{
+  const int nlocal = atom->nlocal;
+  if (nlocal == 0) return;
+  auto *const v = (dbl3_t *) atom->v[0];
+  const auto *const f = (const dbl3_t *) atom->f[0];
+  const int *mask = atom->mask, *type = atom->type;
+  const double *rmass = atom->rmass;
+  const double *dtfm_t = dtfm_type.data();
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    const double dtfm = RMASS ? dtf / rmass[i] : dtfm_t[type[i]];
+    v[i].x += dtfm * f[i].x;
+    v[i].y += dtfm * f[i].y;
+  }
 }
 
 void FixViscocrackNVE2D::initial_integrate(int)
 {
-  double **x = atom->x, **v = atom->v, **f = atom->f;
-  const int *mask = atom->mask, *type = atom->type;
-  const double *rmass = atom->rmass, *mass = atom->mass;
-  const int nlocal = atom->nlocal;
-  for (int i = 0; i < nlocal; i++) {
-    if (!(mask[i] & groupbit)) continue;
-    const double dtfm = dtf / (rmass ? rmass[i] : mass[type[i]]);
-    v[i][0] += dtfm * f[i][0];
-    v[i][1] += dtfm * f[i][1];
-    x[i][0] += dtv * v[i][0];
-    x[i][1] += dtv * v[i][1];
-  }
+  if (atom->rmass) kick_drift<1>(); else kick_drift<0>();
 }
 
 void FixViscocrackNVE2D::final_integrate()
 {
-  double **v = atom->v, **f = atom->f;
-  const int *mask = atom->mask, *type = atom->type;
-  const double *rmass = atom->rmass, *mass = atom->mass;
-  const int nlocal = atom->nlocal;
-  for (int i = 0; i < nlocal; i++) {
-    if (!(mask[i] & groupbit)) continue;
-    const double dtfm = dtf / (rmass ? rmass[i] : mass[type[i]]);
-    v[i][0] += dtfm * f[i][0];
-    v[i][1] += dtfm * f[i][1];
-  }
+  if (atom->rmass) kick<1>(); else kick<0>();
 }

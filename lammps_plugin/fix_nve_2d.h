@@ -8,6 +8,8 @@
 
 #include "fix.h"
 
+#include <vector>
+
 namespace LAMMPS_NS {
 
 class FixViscocrackNVE2D : public Fix {
@@ -21,6 +23,9 @@ class FixViscocrackNVE2D : public Fix {
 
  private:
   double dtv, dtf;
+  std::vector<double> dtfm_type;    // dtf / mass by atom type (no per-atom division)
+  template <int RMASS> void kick_drift();
+  template <int RMASS> void kick();
 };
 
 }    // namespace LAMMPS_NS

@@ -9,7 +9,8 @@ import pytest
 from conftest import NPROC, read_events, run_lmp
 from viscocrack.workflows.periodic import build_periodic, write_periodic_data
 
-DECK = """
+# a hot periodic lattice in which some bonds break
+SCENE = """
 units lj
 dimension 2
 atom_style bond
@@ -23,14 +24,17 @@ bond_coeff 1 1.0 1.0 0.3 0.1
 velocity all create 0.03 4928 dist gaussian mom yes rot no loop geom
 fix nve all nve
 fix 2d all enforce2d
-fix ev all kelvin/break/events 50 events.txt
 compute kb all kelvin/break
+timestep 0.002
+"""
+RESULT = 'print "RESULT $(ke:%.17g) $(ebond:%.17g) $(c_kb[1]:%.17g) $(c_kb[2]:%.17g) $(c_kb[3]:%.17g)"\n'
+
+DECK = SCENE + """
+fix ev all kelvin/break/events 50 events.txt
 thermo_style custom step ke ebond c_kb[1] c_kb[2] c_kb[3]
 thermo_modify norm no
-timestep 0.002
 run 1500
-print "RESULT $(ke:%.17g) $(ebond:%.17g) $(c_kb[1]:%.17g) $(c_kb[2]:%.17g) $(c_kb[3]:%.17g)"
-"""
+""" + RESULT
 
 
 def run_scene(tmp_path, np_, newton):
@@ -56,3 +60,72 @@ def test_same_breaks_and_energies_on_1_and_2_ranks(tmp_path):
         assert keys == keys_ref, (np_, newton)
         assert len(ev) == len(ev_ref)
         assert res == pytest.approx(ref, rel=1e-9), (np_, newton)
+
+
+# Ghost rows of the books are summed into their owners only when the books are read,
+# before atoms migrate and at the end of a run.  A run cut short by fix halt (at step
+# 650, between two outputs, so no compute has read the books) skips the end-of-run
+# collection: the next run must pick the rows up, and the per-atom heat (dump) must add
+# up to the global books at every output.
+DECK_HALT = SCENE + """
+compute kba all kelvin/break/atom
+thermo_style custom step ke ebond c_kb[1] c_kb[2] c_kb[3]
+thermo_modify norm no format float %.17g
+thermo 125
+dump d all custom 125 heat.dump id c_kba[1] c_kba[2]
+dump_modify d format float %.17g
+variable stop equal step>=650
+fix halt all halt 25 v_stop > 0.5 error continue
+run 1500
+unfix halt
+run 500
+""" + RESULT
+
+
+def _dump_sums(path):
+    sums, step, rows = {}, None, []
+    lines = path.read_text().splitlines()
+    i = 0
+    while i < len(lines):
+        if lines[i].startswith("ITEM: TIMESTEP"):
+            step = int(lines[i + 1]); i += 2
+        elif lines[i].startswith("ITEM: NUMBER OF ATOMS"):
+            n = int(lines[i + 1]); i += 2
+        elif lines[i].startswith("ITEM: ATOMS"):
+            rows = np.array([ln.split() for ln in lines[i + 1:i + 1 + n]], dtype=float)
+            sums[step] = rows[:, 1:].sum(axis=0)
+            i += 1 + n
+        else:
+            i += 1
+    return sums
+
+
+def _thermo_books(text):
+    out = {}
+    for ln in text.splitlines():
+        parts = ln.split()
+        if len(parts) == 6 and parts[0].isdigit():
+            out[int(parts[0])] = np.array(parts[3:5], dtype=float)
+    return out
+
+
+@pytest.mark.mpi
+@pytest.mark.skipif(NPROC < 2, reason="needs 2 cores")
+def test_books_per_atom_add_up_through_a_halted_run(tmp_path):
+    results = {}
+    for np_, newton in [(1, "off"), (2, "on")]:
+        d = tmp_path / f"halt_np{np_}_{newton}"
+        d.mkdir()
+        write_periodic_data(build_periodic(24, 24), d / "lat.data")
+        proc = run_lmp(DECK_HALT.format(newton=newton), d, np_=np_)
+        line = [ln for ln in proc.stdout.splitlines() if ln.startswith("RESULT")][-1]
+        results[(np_, newton)] = np.array(line.split()[1:], dtype=float)
+        sums = _dump_sums(d / "heat.dump")
+        thermo = _thermo_books(proc.stdout)
+        common = sorted(set(sums) & set(thermo))
+        assert 625 in common and 1125 in common
+        for s in common:
+            assert sums[s] == pytest.approx(thermo[s], rel=1e-12, abs=1e-15), (np_, newton, s)
+    ref = results[(1, "off")]
+    assert ref[4] > 50
+    assert results[(2, "on")] == pytest.approx(ref, rel=1e-9)
