@@ -12,6 +12,10 @@ tips
 velocity
     :func:`tip_velocity` (v(t), v(s)), :func:`terminal_velocity` (with an
     uncertainty), :func:`oscillation_amplitude`, :func:`to_c_R`, :func:`to_c_T`.
+onset
+    :func:`branch_onset` (first macroscopic branch, tip velocity before it, grips
+    failing first?), :func:`seed_growth` (does a crack grow on once its seed stops),
+    :func:`minimum_seed`.
 
 stress
     :class:`StressField` (MDAnalysis AnalysisBase: per-atom stress with a stated
@@ -31,9 +35,15 @@ from .energy import EnergyBudget, HeatMap, energy_budget, heat_map, temperature_
 from .stress import StressField, analyze_fields
 from .velocity import (Oscillation, TerminalVelocity, VelocityProfile, oscillation_amplitude,
                        terminal_velocity, tip_velocity, to_c_R, to_c_T)
+from .onset import BranchOnset, SeedGrowth, branch_onset, minimum_seed, seed_growth
 
 __all__ = [
+    "BranchOnset",
     "EnergyBudget",
+    "SeedGrowth",
+    "branch_onset",
+    "minimum_seed",
+    "seed_growth",
     "HeatMap",
     "StressField",
     "analyze_fields",

@@ -85,6 +85,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .readers import Events
+from ._checks import check_events as _check_events, positive as _positive
 
 __all__ = [
     "AXES",
@@ -113,19 +114,6 @@ def _axis(axis):
     sign = -1.0 if axis.startswith("-") else 1.0
     along = 0 if axis.endswith("x") else 1
     return along, 1 - along, sign
-
-
-def _positive(name, value):
-    value = float(value)
-    if not np.isfinite(value) or value <= 0:
-        raise ValueError(f"{name} = {value!r} is out of range: need a finite {name} > 0")
-    return value
-
-
-def _check_events(events):
-    if not isinstance(events, Events):
-        raise TypeError(f"need an Events (from read_events), got {type(events).__name__}")
-    return events
 
 
 # ---------------------------------------------------------------------------

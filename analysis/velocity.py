@@ -82,6 +82,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from viscocrack.workflows import theory
+from ._checks import positive as _positive
 
 __all__ = [
     "Oscillation",
@@ -129,13 +130,6 @@ def to_c_T(v, K: float = 1.0, m: float = 1.0, a: float = 1.0):
 # ---------------------------------------------------------------------------
 # samples and local fits
 # ---------------------------------------------------------------------------
-
-
-def _positive(name, value):
-    value = float(value)
-    if not np.isfinite(value) or value <= 0:
-        raise ValueError(f"{name} = {value!r} is out of range: need a finite {name} > 0")
-    return value
 
 
 def advance_samples(t, s):

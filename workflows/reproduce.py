@@ -1,5 +1,5 @@
 """``viscocrack reproduce``: regenerate the figures of Pla et al., "Straight cracks in
-dynamic brittle fracture", from four sweep files (``inputs/sweeps/repro_*.toml``).
+dynamic brittle fracture", from six sweep files (``inputs/sweeps/repro_*.toml``).
 
 * ``repro_velos``    -- Fig. f:velos: terminal velocity / c_R against Delta and strain,
   several eta0 and W, each curve ending where the crack branches;
@@ -7,16 +7,22 @@ dynamic brittle fracture", from four sweep files (``inputs/sweeps/repro_*.toml``
   fitted for v < 0.3 c_R (pooled with the members of ``repro_velos``), its intercept
   compared with the Griffith prediction (eps^2 W)_0 = 2 K u_th^2 / (a (lambda + 2 mu));
 * ``repro_inertial`` -- Fig. f:inertial: undamped cracks (eta0 = 0, velocity Verlet);
-* ``repro_noise``    -- Fig. f:ruido: noise xi at T = 100 on eta0 = 1, W = 50.
+* ``repro_noise``    -- Fig. f:ruido: noise xi at T = 100 on eta0 = 1, W = 50;
+* ``repro_branching`` -- the branching velocity against eta0 (W = 50, L = 300; the
+  paper: ~0.7 c_R, shifted only for eta0 > 7): the fastest straight crack and the tip
+  velocity just before the first branch (:mod:`viscocrack.analysis.onset`);
+* ``repro_seed``     -- the minimum seed length for self-sustained growth against eta0
+  at Delta = 2 (the paper: it decreases with dissipation).
 
 ``--quick`` uses the ``repro_*_quick.toml`` variants (shorter strips, fewer points;
-about ten minutes on one core).  Every sweep is resumable: a rerun skips the members
+about a quarter of an hour on one core).  Every sweep is resumable: a rerun skips the members
 already finished, so ``viscocrack reproduce`` after a kill only runs what is left and
 just redraws the figures when nothing is.
 
 Outputs (``-o DIR``, default ``runs/reproduce`` or ``runs/reproduce-quick``):
 ``DIR/<sweep name>/`` (the sweeps' folders and tables), ``DIR/velos.png``,
-``DIR/escalado.png``, ``DIR/inertial.png``, ``DIR/noise.png`` and ``DIR/numbers.json``
+``DIR/escalado.png``, ``DIR/inertial.png``, ``DIR/noise.png``, ``DIR/branching.png``,
+``DIR/seed.png`` and ``DIR/numbers.json``
 (every number the figures show).
 
 CLI wiring (in ``workflows/cli.py``)::
@@ -42,12 +48,17 @@ import numpy as np
 from . import theory
 
 __all__ = ["FIGURES", "sweep_file", "run_reproduction", "fit_line", "griffith_intercept",
-           "classify", "velos_data", "collapse_data", "plot_velos", "plot_collapse",
-           "plot_shapes", "make_figures", "add_reproduce_parser", "reproduce_main"]
+           "classify", "velos_data", "collapse_data", "branching_data", "seed_data",
+           "plot_velos", "plot_collapse", "plot_shapes", "plot_branching", "plot_seed",
+           "make_figures", "add_reproduce_parser", "reproduce_main"]
 
-FIGURES = ("velos", "escalado", "inertial", "noise")
+FIGURES = ("velos", "escalado", "inertial", "noise", "branching", "seed")
 COLLAPSE_VMAX = 0.3  # fit eta0 v vs eps^2 W on the straight cracks with v < 0.3 c_R
 ETA_COLORS = {0.0: "k", 0.5: "tab:blue", 1.0: "tab:orange", 1.5: "tab:green", 2.0: "tab:red"}
+BRANCH_WINDOW = 10.0    # [a] advance before the first branch over which its tip velocity is fitted
+SEED_GROW_MARGIN = 20.0  # [a] advance beyond the end of the seed cut that counts as growth
+PAPER_BRANCH_CR = 0.7   # the paper's branching threshold, in its own c_R ...
+PAPER_CR_OVER_CT = 0.9325  # ... which it takes as 0.9325 c_T (ours: 0.9194 c_T)
 
 
 # ---- files ------------------------------------------------------------------------------
@@ -248,6 +259,118 @@ def shape_data(t: dict) -> list[dict]:
     return out
 
 
+def _member_events(folder):
+    """Events, the strip's (xmin, xmax) and (ymin, ymax) of one member folder."""
+    from viscocrack.analysis.readers import read_events, read_positions
+
+    d = pathlib.Path(folder)
+    pos = read_positions(d / "strip.data")
+    return (read_events(d / "events.txt"), (float(pos[:, 0].min()), float(pos[:, 0].max())),
+            (float(pos[:, 1].min()), float(pos[:, 1].max())))
+
+
+def _cut_at_release(folder, y0: float) -> float:
+    """Length of the seed cut [a] when the crack outran it (seed state 1, the default
+    release rule), from the last thermo row; NaN if the cut was not released."""
+    from viscocrack.analysis.readers import read_thermo
+
+    th = read_thermo(pathlib.Path(folder) / "log.lammps")
+    if not len(th.get("f_seed[2]", ())) or th["f_seed[2]"][-1] != 1:
+        return math.nan
+    return float(th["f_seed[1]"][-1]) - y0
+
+
+def branching_data(t: dict, window: float = BRANCH_WINDOW) -> list[dict]:
+    """One record per (W, eta0) of a branching sweep: per run (sorted by Delta) its
+    kind, terminal velocity and :func:`~viscocrack.analysis.onset.branch_onset`; and
+    the two measures of the branching velocity (units of c_R):
+
+    * ``v_straight_max``: the fastest straight crack's terminal velocity among the
+      runs below the first Delta whose main crack branched (``delta_straight_max``);
+    * ``v_before_branch``: in that first branched run (``branch_delta``), the main
+      tip's velocity over the last ``window`` a [a] before its first macroscopic
+      branch; ``branch_grip_first`` says whether the grips had started failing.
+
+    Each run also has ``cut_at_release`` [a], the length of the seed cut when the
+    crack ran ahead of it (NaN if it never did).
+    """
+    from viscocrack.analysis.onset import branch_onset
+
+    recs = []
+    keys = sorted({(int(w), float(e)) for w, e in zip(t["W"], t["eta0"])})
+    for W, eta in keys:
+        sel = np.flatnonzero((t["W"] == W) & (t["eta0"] == eta) & (t["status"] == "finished"))
+        if not sel.size:
+            continue
+        sel = sel[np.argsort(t["delta"][sel], kind="stable")]
+        runs = []
+        for i in sel:
+            ev, gx, (y0, _) = _member_events(t["folder"][i])
+            ons = branch_onset(ev, grip_x=gx, window=window)
+            cR = float(t["c_R"][i])
+            runs.append({"delta": float(t["delta"][i]), "strain": float(t["strain"][i]),
+                         "dt": float(t["dt"][i]), "kind": str(t["kind"][i]),
+                         "v": float(t["v_cR"][i]), "grip_breaks": int(t["grip_breaks"][i]),
+                         "branched": bool(ons.branched), "branch_y": ons.position,
+                         "branch_time": ons.time, "v_before_branch": ons.velocity / cR,
+                         "grip_time": ons.grip_time, "grip_first": bool(ons.grip_first),
+                         # context for the seed study: how long the cut was when the
+                         # crack ran ahead of it (seed_release > 0 runs)
+                         "cut_at_release": _cut_at_release(t["folder"][i], y0),
+                         "dir": str(t["folder"][i])})
+        br = [k for k, r in enumerate(runs) if r["branched"]]
+        below = runs[:br[0]] if br else runs
+        straight = [r for r in below if r["kind"] == "straight" and np.isfinite(r["v"])]
+        fast = max(straight, key=lambda r: r["v"]) if straight else None
+        first = runs[br[0]] if br else None
+        recs.append({
+            "W": W, "eta0": eta, "runs": runs,
+            "v_straight_max": fast["v"] if fast else math.nan,
+            "delta_straight_max": fast["delta"] if fast else math.nan,
+            "branch_delta": first["delta"] if first else math.nan,
+            "v_before_branch": first["v_before_branch"] if first else math.nan,
+            "branch_y": first["branch_y"] if first else math.nan,
+            "branch_grip_first": bool(first["grip_first"]) if first else False,
+            "first_branched_kind": first["kind"] if first else "",
+            "v_first_branched_terminal": first["v"] if first else math.nan,
+            # context: the Delta at which the grips first broke (any run)
+            "grip_delta": next((r["delta"] for r in runs if r["grip_breaks"] > 0), math.nan)})
+    return recs
+
+
+def seed_data(t: dict, grow_margin: float = SEED_GROW_MARGIN) -> list[dict]:
+    """One record per (W, eta0, Delta) of a seed sweep: per seed length (sorted) the
+    :func:`~viscocrack.analysis.onset.seed_growth` outcome, and the minimum length
+    for self-sustained growth (:func:`~viscocrack.analysis.onset.minimum_seed`:
+    ``l_min`` [a], the bracket ``l_below`` [a], ``monotonic``)."""
+    from viscocrack.analysis.onset import minimum_seed, seed_growth
+
+    recs = []
+    fin = t["status"] == "finished"
+    keys = sorted({(int(w), float(e), round(float(d), 6))
+                   for w, e, d, f in zip(t["W"], t["eta0"], t["delta"], fin) if f})
+    for W, eta, delta in keys:
+        sel = np.flatnonzero(fin & (t["W"] == W) & (t["eta0"] == eta)
+                             & np.isclose(t["delta"], delta) & np.isfinite(t["seed_length"]))
+        if not sel.size:
+            continue
+        sel = sel[np.argsort(t["seed_length"][sel], kind="stable")]
+        runs = []
+        for i in sel:
+            ev, _, (y0, y1) = _member_events(t["folder"][i])
+            g = seed_growth(ev, float(t["seed_length"][i]), start=y0, s_far=y1,
+                            edge=float(t["tip_margin"][i]) + 1.0, grow_margin=grow_margin)
+            runs.append({"seed_length": float(t["seed_length"][i]), "outcome": g.outcome,
+                         "advance": g.advance, "reached_far_edge": bool(g.reached_far_edge),
+                         "grow_time": g.grow_time, "kind": str(t["kind"][i]),
+                         "v": float(t["v_cR"][i]), "branched": int(t["branched"][i]),
+                         "dir": str(t["folder"][i])})
+        m = minimum_seed([r["seed_length"] for r in runs], [r["outcome"] for r in runs])
+        recs.append({"W": W, "eta0": eta, "delta": delta, "strain": float(t["strain"][sel[0]]),
+                     "runs": runs, **m})
+    return recs
+
+
 # ---- figures ----------------------------------------------------------------------------
 def _plt():
     import matplotlib
@@ -371,6 +494,136 @@ def plot_shapes(recs: list[dict], path, label, title: str = "") -> pathlib.Path:
     return pathlib.Path(path)
 
 
+def _eta_color(eta: float):
+    """The velos colours for eta0 <= 2; others from a fixed cycle (same eta0, same colour)."""
+    if eta in ETA_COLORS:
+        return ETA_COLORS[eta]
+    extra = {4.0: "tab:purple", 7.0: "tab:brown", 10.0: "tab:olive"}
+    return extra.get(eta, "tab:gray")
+
+
+def plot_branching(recs: list[dict], path, title: str = "") -> pathlib.Path:
+    """Left: branching velocity / c_R against eta0, both measures (filled circle: the
+    fastest straight crack; X: tip velocity before the first branch, open when the
+    grips had already started failing; grey dots: the same for the later branched
+    runs), Yoffe's 0.684 c_R and the paper's 0.7 c_R.  Right: terminal velocity
+    against Delta per eta0 (o straight, X branched, red ring: grips broke)."""
+    plt = _plt()
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(11, 4.6))
+    yoffe = theory.yoffe_speed() / theory.wave_speed_R()
+    Ws = sorted({r["W"] for r in recs})
+    marks = dict(zip(Ws, ("o", "s", "D", "^")))
+    for r in recs:
+        e, c, mk = r["eta0"], _eta_color(r["eta0"]), marks.get(r["W"], "o")
+        later = [q for q in r["runs"] if q["branched"] and q["delta"] > r["branch_delta"]]
+        ax.plot([e] * len(later), [q["v_before_branch"] for q in later], ".", color="0.6", ms=5)
+        if np.isfinite(r["v_straight_max"]):
+            ax.plot(e, r["v_straight_max"], mk, color=c, ms=8)
+            ax.annotate(f"{r['delta_straight_max']:.2f}", (e, r["v_straight_max"]),
+                        textcoords="offset points", xytext=(6, -3), fontsize=7, color=c)
+        if np.isfinite(r["v_before_branch"]):
+            ax.plot(e, r["v_before_branch"], "X", ms=10, mec=c,
+                    mfc="none" if r["branch_grip_first"] else c)
+            ax.annotate(f"{r['branch_delta']:.2f}", (e, r["v_before_branch"]),
+                        textcoords="offset points", xytext=(6, -10), fontsize=7, color=c)
+    ax.axhline(yoffe, color="gray", ls=":", lw=1.2, label=f"Yoffe {yoffe:.3f} c_R")
+    paper = PAPER_BRANCH_CR * PAPER_CR_OVER_CT / (theory.wave_speed_R() / theory.wave_speed_T())
+    ax.axhline(paper, color="k", ls="--", lw=0.8,
+               label=f"paper: 0.7 c_R(paper) = {paper:.3f} c_R")
+    ax.plot([], [], "o", color="0.3", label="fastest straight crack (Delta)")
+    ax.plot([], [], "X", color="0.3", ms=9, label="tip before 1st branch (Delta)")
+    ax.plot([], [], "X", mfc="none", mec="0.3", ms=9, label="... grips already failing")
+    ax.plot([], [], ".", color="0.6", label="later branched runs")
+    etas = sorted({r["eta0"] for r in recs})
+    if etas and min(etas) > 0:
+        from matplotlib.ticker import NullFormatter
+
+        ax.set_xscale("log")
+        ax.set_xticks(etas)
+        ax.set_xticklabels([f"{e:g}" for e in etas])
+        ax.xaxis.set_minor_formatter(NullFormatter())
+    ax.set_xlabel("eta0  [sqrt(K m)]")
+    ax.set_ylabel("v / c_R")
+    ax.set_ylim(0, 1.0)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, loc="lower left")
+    ax.set_title("branching velocity" + (f", W = {Ws[0]}" if len(Ws) == 1 else ""), fontsize=9)
+    for r in recs:
+        c = _eta_color(r["eta0"])
+        d = np.array([q["delta"] for q in r["runs"]])
+        v = np.array([q["v"] for q in r["runs"]])
+        k = np.array([q["kind"] for q in r["runs"]], dtype=object)
+        s = k == "straight"
+        bx.plot(d[s], v[s], "o-", color=c, ms=5, lw=1, label=f"eta0={r['eta0']:g}")
+        b = np.array([q["branched"] for q in r["runs"]], bool)
+        bx.plot(d[b], np.where(np.isfinite(v[b]), v[b], -0.03), "X", color=c, ms=8)
+        g = np.array([q["grip_breaks"] > 0 for q in r["runs"]], bool)
+        bx.plot(d[g], np.where(np.isfinite(v[g]), v[g], -0.03), "o", mfc="none", mec="r", ms=11)
+        other = ~s & ~b
+        bx.plot(d[other], np.where(np.isfinite(v[other]), v[other], -0.03), "v", color=c, ms=6)
+    bx.axhline(yoffe, color="gray", ls=":", lw=1.2)
+    bx.set_xlabel("Delta = sqrt(G/Gamma)")
+    bx.set_ylabel("terminal velocity / c_R")
+    bx.set_ylim(-0.06, 1.0)
+    bx.grid(alpha=0.3)
+    bx.legend(fontsize=7, loc="lower right", ncol=2)
+    bx.set_title("o straight, X branched, v other (trapped, arrested, grips); "
+                 "red ring: grips broke", fontsize=8)
+    if title:
+        fig.suptitle(title, fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return pathlib.Path(path)
+
+
+def plot_seed(recs: list[dict], path, title: str = "") -> pathlib.Path:
+    """Seed length against eta0: filled green circle = grows and reaches the far edge,
+    open green circle = grows by >= the margin but is short of the far edge when the
+    run ends (stopped, or the time limit), orange triangle = partial, red x = arrests;
+    black line: the minimum seed length for self-sustained growth, bars down to the
+    longest shorter seed that did not grow."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(8.4, 4.8))
+    style = {"grows": dict(marker="o", color="tab:green", ms=7),
+             "partial": dict(marker="^", color="tab:orange", ms=7),
+             "arrests": dict(marker="x", color="tab:red", ms=7, mew=1.5)}
+    groups = sorted({(r["W"], r["delta"]) for r in recs})
+    for gi, (W, delta) in enumerate(groups):
+        rs = sorted((r for r in recs if (r["W"], r["delta"]) == (W, delta)), key=lambda r: r["eta0"])
+        dx = 0.06 * (gi - (len(groups) - 1) / 2)
+        for r in rs:
+            for q in r["runs"]:
+                st = dict(style[q["outcome"]])
+                if q["outcome"] == "grows" and not q["reached_far_edge"]:
+                    st["mfc"] = "none"
+                ax.plot(r["eta0"] + dx, q["seed_length"], ls="none", **st)
+        e = np.array([r["eta0"] for r in rs]) + dx
+        lmin = np.array([r["l_min"] for r in rs])
+        below = np.array([r["l_below"] for r in rs])
+        ok = np.isfinite(lmin)
+        ax.plot(e[ok], lmin[ok], "k-", lw=1.2,
+                label=f"minimum seed, W = {W}, Delta = {delta:.2f}")
+        lo = np.where(np.isfinite(below), lmin - below, 0.0)
+        ax.errorbar(e[ok], lmin[ok], yerr=[lo[ok], np.zeros(ok.sum())], fmt="none",
+                    ecolor="k", capsize=3, lw=0.8)
+    for name, st in style.items():
+        ax.plot([], [], ls="none", label=name, **st)
+    ax.plot([], [], ls="none", marker="o", color="tab:green", mfc="none", ms=7,
+            label="grows, short of the far edge at the end")
+    ax.set_xlabel("eta0  [sqrt(K m)]")
+    ax.set_ylabel("seed length  [a]")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    ax.set_title((title + "\n" if title else "") + "seed cut stops at its length; grows: "
+                 f"the crack runs >= {SEED_GROW_MARGIN:g} a beyond it (or to the far edge)",
+                 fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return pathlib.Path(path)
+
+
 def _jsonable(o):
     if isinstance(o, dict):
         return {k: _jsonable(v) for k, v in o.items()}
@@ -424,6 +677,15 @@ def make_figures(folders: dict, output, tag: str = "") -> dict:
                     title=f"noise, eta0 = 1, W = 50, strain {recs[0]['strain'] if recs else '?'}"
                           f" {tag}; red lines: side branches off the main crack")
         numbers["noise"] = [{k: r[k] for k in keep} for r in recs]
+    if "branching" in tables:
+        recs = branching_data(tables["branching"])
+        plot_branching(recs, out / "branching.png", title=f"branching velocity {tag}")
+        numbers["branching"] = {"window_a": BRANCH_WINDOW, "yoffe_cR": numbers["yoffe_cR"],
+                                "paper_cR": PAPER_BRANCH_CR, "per_eta0": recs}
+    if "seed" in tables:
+        recs = seed_data(tables["seed"])
+        plot_seed(recs, out / "seed.png", title=f"minimum seed length {tag}")
+        numbers["seed"] = {"grow_margin_a": SEED_GROW_MARGIN, "per_eta0": recs}
     (out / "numbers.json").write_text(json.dumps(_jsonable(numbers), indent=1))
     return numbers
 
@@ -433,16 +695,17 @@ def add_reproduce_parser(subparsers) -> argparse.ArgumentParser:
     """Add the ``reproduce`` command to a ``viscocrack`` subparsers object."""
     p = subparsers.add_parser(
         "reproduce", help="regenerate the paper's figures from the repro_*.toml sweeps",
-        description="Run (or resume) inputs/sweeps/repro_{velos,escalado,inertial,noise}"
-                    "[_quick].toml and draw velos.png, escalado.png, inertial.png and "
-                    "noise.png with numbers.json (docs/REPRODUCTION.md).")
+        description="Run (or resume) inputs/sweeps/repro_{velos,escalado,inertial,noise,"
+                    "branching,seed}[_quick].toml and draw velos.png, escalado.png, "
+                    "inertial.png, noise.png, branching.png and seed.png with numbers.json "
+                    "(docs/REPRODUCTION.md).")
     _add_arguments(p)
     return p
 
 
 def _add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--quick", action="store_true",
-                   help="the reduced *_quick.toml sweeps (about 10 minutes on one core)")
+                   help="the reduced *_quick.toml sweeps (about 15 minutes on one core)")
     p.add_argument("-o", "--output", default=None,
                    help="output folder (default runs/reproduce or runs/reproduce-quick)")
     p.add_argument("--figures", default=",".join(FIGURES),
