@@ -20,7 +20,8 @@ onset
 stress
     :class:`StressField` (MDAnalysis AnalysisBase: per-atom stress with a stated
     surface rule, elastic and total, lab and tip-frame grids, Cotterell-Rice map,
-    T-stress), :func:`analyze_fields` (a run folder's fields).
+    T-stress), :func:`analyze_fields` (a run folder's fields), :func:`run_stress`
+    (a finished run's fields, from its results.h5).
 energy
     :func:`energy_budget`, :func:`heat_map`, :func:`temperature_rise`.
 
@@ -32,7 +33,7 @@ from .readers import Events, read_events, read_thermo, read_thermo_runs, univers
 from .tips import (Branch, CrackPath, CrackTree, TipTrack, crack_path, crack_tree,
                    find_branches, plot_crack, tip_history, tip_track)
 from .energy import EnergyBudget, HeatMap, energy_budget, heat_map, temperature_rise
-from .stress import StressField, analyze_fields
+from .stress import StressField, analyze_fields, run_stress
 from .velocity import (Oscillation, TerminalVelocity, VelocityProfile, oscillation_amplitude,
                        terminal_velocity, tip_velocity, to_c_R, to_c_T)
 from .onset import BranchOnset, SeedGrowth, branch_onset, minimum_seed, seed_growth
@@ -47,6 +48,7 @@ __all__ = [
     "HeatMap",
     "StressField",
     "analyze_fields",
+    "run_stress",
     "energy_budget",
     "heat_map",
     "temperature_rise",

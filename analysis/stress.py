@@ -139,6 +139,8 @@ __all__ = [
     "fit_t_stress",
     "plot_cotterell_rice",
     "plot_stress_maps",
+    "read_h5_group",
+    "run_stress",
     "write_h5_groups",
 ]
 
@@ -862,38 +864,64 @@ def plot_stress_maps(results, frame: int = -1, *, kind: str = "elastic", where: 
 
 
 def plot_cotterell_rice(results, frame: int = -1, *, kind: str = "elastic", path=None,
-                        tip_frame: bool = False):
+                        tip_frame: bool = False, ax=None, events: Events | None = None):
     """Sign map of sigma_par - sigma_perp (dark grey > 0, light grey < 0), as the
     lower panels of the paper's noise figure, with the tip marked.
 
     Parameters are those of :func:`plot_stress_maps`; ``tip_frame`` draws the
     tip grid instead of the lab grid.
+
+    Parameters
+    ----------
+    ax : matplotlib Axes, optional
+        Draw into this panel (and return it; ``path`` is then not allowed):
+        several maps side by side, as ``viscocrack reproduce``'s noise_cr.png.
+    events : Events, optional
+        Overlay the bonds broken up to the frame's step (red dots at their
+        midpoints [a]): the crack path at that time.
     """
     import matplotlib
 
     if path is not None:
+        if ax is not None:
+            raise ValueError("plot_cotterell_rice: give path (own figure) or ax (a panel), not both")
         matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     from matplotlib.colors import ListedColormap
 
+    if kind not in ("elastic", "total"):
+        raise ValueError(f"kind = {kind!r} is not allowed: need 'elastic' or 'total'")
     f = _frame_index(results, frame)
     pre = "tip_" if tip_frame else ""
     cr = results[f"{pre}cr_{kind}"][f]
     xe, ye = results[f"{pre}x_edges"], results[f"{pre}y_edges"]
     sign = np.where(np.isfinite(cr), np.sign(cr), np.nan)
-    aspect = (ye[-1] - ye[0]) / (xe[-1] - xe[0])
-    fig, ax = plt.subplots(figsize=(3.6, min(10, 1.2 + 3.0 * aspect)))
+    fig = None
+    if ax is None:
+        aspect = (ye[-1] - ye[0]) / (xe[-1] - xe[0])
+        fig, ax = plt.subplots(figsize=(3.6, min(10, 1.2 + 3.0 * aspect)))
     ax.pcolormesh(xe, ye, sign, cmap=ListedColormap(["0.85", "0.35"]), vmin=-1, vmax=1,
                   shading="flat")
-    tip = np.zeros(2) if tip_frame else results.tip[f]
-    if np.all(np.isfinite(tip)):
-        ax.plot(*tip, "r^", ms=6, mfc="none")
+    tip = np.asarray(results.tip[f], float)
+    if events is not None and len(events):
+        # the same rule as StressField: a bond counts as broken from its event's step on
+        step = int(results.step[f])
+        sel = (np.asarray(events.step) <= step if step >= 0 else
+               np.asarray(events.time) <= results.time[f] + 1e-9 * max(1.0, abs(results.time[f])))
+        shift = tip if tip_frame and np.all(np.isfinite(tip)) else np.zeros(2)
+        ax.plot(np.asarray(events.x)[sel] - shift[0], np.asarray(events.y)[sel] - shift[1],
+                ".", color="tab:red", ms=2, mew=0)
+    mark = np.zeros(2) if tip_frame else tip
+    if np.all(np.isfinite(mark)):
+        ax.plot(*mark, "r^", ms=6, mfc="none")
     ax.set_aspect("equal")
     ax.set_xlabel("x - x_tip / a" if tip_frame else "x / a")
     ax.set_ylabel("y - y_tip / a" if tip_frame else "y / a")
     t = results.t_stress[f] if kind == "elastic" else results.t_stress_total[f]
     ax.set_title(f"sign of sigma_par - sigma_perp ({kind})\ndark > 0, light < 0; "
                  f"t = {results.time[f]:.0f}, T = {t:.3g}", fontsize=8)
+    if fig is None:
+        return ax
     fig.tight_layout()
     if path is None:
         return fig
@@ -918,6 +946,18 @@ def write_h5_groups(h5, groups: dict) -> None:
                     g.attrs[ak] = "None" if av is None else av
             else:
                 g.create_dataset(key, data=np.asarray(val))
+
+
+def read_h5_group(h5, name: str) -> dict | None:
+    """The inverse of :func:`write_h5_groups` for one group of an open ``h5py.File``:
+    ``{dataset: numpy array, ..., "attrs": {...}}``, or None if there is no such group."""
+    if name not in h5:
+        return None
+    g = h5[name]
+    out = {key: g[key][()] for key in g}
+    out["attrs"] = {k: (None if isinstance(v, str) and v == "None" else v)
+                    for k, v in g.attrs.items()}
+    return out
 
 
 # ---------------------------------------------------------------------------
@@ -1114,6 +1154,60 @@ def analyze_fields(run_dir, *, frame="half", bin_size: float = 1.0, r_band=(3.0,
         figures.append(en.plot_heat_map(hm_last, path=out / "heat_map.png"))
     return {"summary": summary, "stress": stress, "heat": heat, "energy": energy,
             "figures": [str(p) for p in figures]}
+
+
+def run_stress(run_dir, *, compute: bool = True):
+    """The stress fields of a crack run folder and the frame its report is about.
+
+    Read from the ``/stress`` group of ``results.h5`` when the run's report wrote it
+    (a run with atom dumps, :func:`viscocrack.workflows.report.write_report`);
+    otherwise, if the folder has an atom dump and ``compute`` is set, computed with
+    :func:`analyze_fields` (``write_figures=False``: nothing is written).
+
+    Parameters
+    ----------
+    run_dir : path
+        A crack run folder.
+    compute : bool
+        Compute the fields from the dump when ``results.h5`` lacks them.
+
+    Returns
+    -------
+    (results, frame, source) or None
+        ``results``: the arrays of the /stress group (docs/results_schema.md) with
+        attribute access, as :attr:`StressField.results` (the group's attributes in
+        ``results.attrs``), so :func:`plot_cotterell_rice` and
+        :func:`plot_stress_maps` take it; ``frame``: the reported frame (the one
+        whose tip is nearest the middle of the strip, ``analyze_fields(frame="half")``);
+        ``source``: "results.h5" or "dump". None if the run has no atom dump.
+
+    Raises
+    ------
+    ValueError
+        The dump exists but cannot be analysed (e.g. truncated, too few frames;
+        from :func:`analyze_fields`), or results.h5's /stress lacks the reported frame.
+    """
+    import h5py
+    from MDAnalysis.analysis.results import Results
+
+    out = pathlib.Path(run_dir)
+    group, source = None, "results.h5"
+    if (out / "results.h5").is_file():
+        with h5py.File(out / "results.h5", "r") as h5:
+            group = read_h5_group(h5, "stress")
+    if group is None:
+        if not compute or not (out / "dump.atoms.lammpstrj").is_file():
+            return None
+        group = analyze_fields(out, write_figures=False, allow_truncated=True)["stress"]
+        source = "dump"
+    attrs = group.pop("attrs")
+    if attrs.get("frame_reported") is None:
+        raise ValueError(f"{str(out / 'results.h5')!r}: its /stress group has no "
+                         "frame_reported attribute (an older report): rerun "
+                         f"`viscocrack analyze {out}`")
+    res = Results(**group)
+    res.attrs = attrs
+    return res, _frame_index(res, int(attrs["frame_reported"])), source
 
 
 def _finite(x):

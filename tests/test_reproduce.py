@@ -1,15 +1,18 @@
 """viscocrack reproduce: the fit on synthetic data, the sweep files, and the figure
-pipeline on a real sweep of three tiny strips (a few seconds of LAMMPS)."""
+pipeline on real sweeps of tiny strips (a few seconds of LAMMPS each), with and
+without atom dumps (the Cotterell-Rice maps, noise_cr.png)."""
 
 from __future__ import annotations
 
 import argparse
 import json
 import math
+import pathlib
 
 import numpy as np
 import pytest
 
+from viscocrack.analysis.stress import run_stress
 from viscocrack.workflows import reproduce as rp
 from viscocrack.workflows.sweep import load_sweep, read_table, run_sweep
 
@@ -89,3 +92,73 @@ def test_pipeline_on_a_tiny_real_sweep(tmp_path):
     assert {c["eta0"] for c in saved["velos"]} == {1.0, 2.0}
     assert len(nums["inertial"]) == 3 and all(r["n_tips"] >= 1 for r in nums["inertial"])
     assert saved["escalado"]["fit"]["griffith_x0"] == pytest.approx(rp.griffith_intercept())
+
+
+def _tiny_noise_sweep(tmp_path, name, body, folder):
+    """A noise sweep on a W = 25, L = 40 strip at Delta = 2 (eta0 = 1, T = 100), run for real."""
+    sweep = tmp_path / f"{name}.toml"
+    sweep.write_text(f'[sweep]\nname = "{name}"\n[base]\nW = 25\nL = 40\neta0 = 1.0\n'
+                     'strain = 0.0544\nnoise_T = 100.0\nnoise_kind = "step"\ntmax = 300.0\n'
+                     + body)
+    return run_sweep(sweep, progress=False, output=folder)
+
+
+def test_noise_cotterell_rice_maps_from_the_members_dumps(tmp_path):
+    # --quick must dump atoms, or `viscocrack reproduce --quick` draws no maps
+    assert all(m.params.dump_every > 0 for m in load_sweep(rp.sweep_file("noise", True)).members)
+    folder = _tiny_noise_sweep(tmp_path, "repro_tiny_noise",
+                               'dump_every = 200\n[grid]\nnoise_xi = [0.0, 2e-7]\n'
+                               '[[member]]\nnoise_xi = 1e-9\ndump_every = 0\n',
+                               tmp_path / "noise")
+    t = read_table(folder)
+    assert (t["status"] == "finished").all()
+    nums = rp.make_figures({"noise": folder}, tmp_path / "figs", tag="test")
+    for name in ("noise.png", "noise_cr.png"):
+        assert (tmp_path / "figs" / name).stat().st_size > 1000, name
+    cr = json.loads((tmp_path / "figs" / "numbers.json").read_text())["noise_cr"]
+    assert cr["figure"] == "noise_cr.png"
+    assert [m["noise_xi"] for m in cr["members"]] == [0.0, 2e-7]
+    # the member without dumps is named, with the reason; the figure is still drawn
+    assert [w["noise_xi"] for w in cr["without_fields"]] == [1e-9]
+    assert "1 of 3" in cr["message"] and "no atom dump" in cr["message"]
+    for m in cr["members"]:
+        for k in ("t_stress", "cr_at_r_star", "k_fit", "tip_y", "tip_speed_cR", "time"):
+            assert m[k] is not None and math.isfinite(m[k]), (m["noise_xi"], k)
+        assert m["n_fit"] >= 4 and m["source"] == "results.h5"
+        assert 0 <= m["positive_fraction_ahead"] <= 1
+        # the numbers are the report's (read from results.h5, not a second analysis) ...
+        summary = json.loads((pathlib.Path(m["dir"]) / "summary.json").read_text())
+        assert m["t_stress"] == pytest.approx(summary["t_stress_at_tip"], rel=1e-12)
+        assert m["cr_at_r_star"] == pytest.approx(summary["cotterell_rice_at_r_star"], rel=1e-12)
+        assert m["time"] == summary["t_stress_frame_time"]
+        # ... at a frame with the crack mid-strip: dumps every 10 time units, the tip
+        # moves < 0.6 a per time unit, so the nearest frame is within 3 a of the middle
+        _, _, (y0, y1) = rp._member_events(m["dir"])
+        assert abs(m["tip_y"] - 0.5 * (y0 + y1)) < 3.0, (m["tip_y"], y0, y1)
+    assert nums["noise_cr"]["members"][0]["t_stress"] == cr["members"][0]["t_stress"]
+    # a member whose results.h5 lacks the fields: computed from its dump, the same numbers
+    m0 = cr["members"][0]
+    (pathlib.Path(m0["dir"]) / "results.h5").unlink()
+    assert run_stress(m0["dir"], compute=False) is None
+    R, f, source = run_stress(m0["dir"])
+    assert source == "dump" and R.time[f] == m0["time"]
+    assert R.t_stress[f] == pytest.approx(m0["t_stress"], rel=1e-9)
+
+
+def test_noise_cotterell_rice_without_dumps_says_why(tmp_path, capsys):
+    # named as the --quick noise sweep's folder, so --plot-only draws from it
+    out = tmp_path / "rq"
+    _tiny_noise_sweep(tmp_path, "repro_noise_quick", 'dump_every = 0\n[grid]\nnoise_xi = [2e-7]\n',
+                      out / load_sweep(rp.sweep_file("noise", True)).name)
+    (out / "noise_cr.png").write_bytes(b"stale")       # from an earlier drawing: removed
+    parser = argparse.ArgumentParser()
+    rp.add_reproduce_parser(parser.add_subparsers(dest="command"))
+    args = parser.parse_args(["reproduce", "--quick", "--plot-only", "--figures", "noise",
+                              "-o", str(out), "-q"])
+    assert rp.reproduce_main(args) == 0
+    said = capsys.readouterr().out
+    assert "noise_cr.png not drawn" in said and "none of the 1 finished noise members has atom dumps" in said
+    assert "dump_every > 0" in said
+    assert (out / "noise.png").stat().st_size > 1000 and not (out / "noise_cr.png").exists()
+    cr = json.loads((out / "numbers.json").read_text())["noise_cr"]
+    assert cr["figure"] is None and cr["members"] == [] and cr["message"] in said

@@ -7,7 +7,10 @@ dynamic brittle fracture", from six sweep files (``inputs/sweeps/repro_*.toml``)
   fitted for v < 0.3 c_R (pooled with the members of ``repro_velos``), its intercept
   compared with the Griffith prediction (eps^2 W)_0 = 2 K u_th^2 / (a (lambda + 2 mu));
 * ``repro_inertial`` -- Fig. f:inertial: undamped cracks (eta0 = 0, velocity Verlet);
-* ``repro_noise``    -- Fig. f:ruido: noise xi at T = 100 on eta0 = 1, W = 50;
+* ``repro_noise``    -- Fig. f:ruido: noise xi at T = 100 on eta0 = 1, W = 50: the
+  crack shapes (a-d, ``noise.png``) and, from the members' atom dumps, the sign maps
+  of the Cotterell-Rice quantity sigma_yy - sigma_xx with the crack mid-strip (e-h,
+  ``noise_cr.png``; :func:`cotterell_rice_data`);
 * ``repro_branching`` -- the branching velocity against eta0 (W = 50, L = 300; the
   paper: ~0.7 c_R, shifted only for eta0 > 7): the fastest straight crack and the tip
   velocity just before the first branch (:mod:`viscocrack.analysis.onset`);
@@ -21,8 +24,9 @@ just redraws the figures when nothing is.
 
 Outputs (``-o DIR``, default ``runs/reproduce`` or ``runs/reproduce-quick``):
 ``DIR/<sweep name>/`` (the sweeps' folders and tables), ``DIR/velos.png``,
-``DIR/escalado.png``, ``DIR/inertial.png``, ``DIR/noise.png``, ``DIR/branching.png``,
-``DIR/seed.png`` and ``DIR/numbers.json``
+``DIR/escalado.png``, ``DIR/inertial.png``, ``DIR/noise.png``, ``DIR/noise_cr.png``
+(when the noise members have atom dumps; otherwise a message says why not),
+``DIR/branching.png``, ``DIR/seed.png`` and ``DIR/numbers.json``
 (every number the figures show).
 
 CLI wiring (in ``workflows/cli.py``)::
@@ -49,7 +53,8 @@ from . import theory
 
 __all__ = ["FIGURES", "sweep_file", "run_reproduction", "fit_line", "griffith_intercept",
            "classify", "velos_data", "collapse_data", "branching_data", "seed_data",
-           "plot_velos", "plot_collapse", "plot_shapes", "plot_branching", "plot_seed",
+           "cotterell_rice_data", "plot_velos", "plot_collapse", "plot_shapes",
+           "plot_cotterell_rice_maps", "plot_branching", "plot_seed", "noise_cr_figure",
            "make_figures", "add_reproduce_parser", "reproduce_main"]
 
 FIGURES = ("velos", "escalado", "inertial", "noise", "branching", "seed")
@@ -371,6 +376,78 @@ def seed_data(t: dict, grow_margin: float = SEED_GROW_MARGIN) -> list[dict]:
     return recs
 
 
+# Cotterell-Rice numbers per member (the reported frame's values of the /stress group)
+CR_KEYS = ("t_stress", "t_mean", "t_free", "k_fit", "cr_at_r_star", "n_fit", "t_stress_total",
+           "cr_at_r_star_total", "ratio")
+CR_AHEAD = 10.0  # [a] depth and half width of the box ahead of the tip (positive_fraction_ahead)
+
+
+def _positive_fraction_ahead(R, f: int, size: float = CR_AHEAD) -> float:
+    """Fraction of the tip-grid bins with sigma_yy - sigma_xx > 0 (elastic) among the
+    non-empty ones with 0 < y - y_tip <= size and |x - x_tip| <= size [a]: the sign of
+    the map just ahead of the tip, where the paper reads stability; NaN without bins."""
+    xc = 0.5 * (R.tip_x_edges[1:] + R.tip_x_edges[:-1])
+    yc = 0.5 * (R.tip_y_edges[1:] + R.tip_y_edges[:-1])
+    box = R.tip_cr_elastic[f][np.ix_((yc > 0) & (yc <= size), np.abs(xc) <= size)]
+    box = box[np.isfinite(box)]
+    return float(np.mean(box > 0)) if box.size else math.nan
+
+
+def cotterell_rice_data(t: dict, *, compute: bool = True) -> tuple[list[dict], list[dict]]:
+    """The Cotterell-Rice sign maps of a sweep's finished members (Fig. f:ruido e-h).
+
+    Per member, the stress fields of its run folder
+    (:func:`~viscocrack.analysis.stress.run_stress`: the ``/stress`` group its report
+    wrote to ``results.h5``, else computed from its atom dump if ``compute``) at the
+    reported frame, the one whose tip is nearest the middle of the strip (the paper's
+    "advanced half the length of the system").
+
+    Returns
+    -------
+    records : list of dict
+        Members with fields, sorted by noise_xi: ``noise_xi``, ``noise_T``, ``strain``,
+        ``frame``, ``time`` [sqrt(m/K)], ``tip_x``, ``tip_y`` [a], ``tip_speed_cR``,
+        ``r_star``, ``r_band`` [a] and, at that frame (units of K, force/length;
+        :mod:`viscocrack.analysis.stress`): ``cr_at_r_star`` (raw sigma_yy - sigma_xx
+        at r_star ahead of the tip), ``t_stress`` (fitted T-stress; Cotterell-Rice:
+        straight path stable for T < 0), ``t_mean``, ``t_free``, ``k_fit``
+        [K a^(1/2)], ``n_fit``, ``ratio`` (the singular field's R(v)), the ``_total``
+        (springs + dashpots) variants; ``positive_fraction_ahead`` (the dark share of
+        the map within :data:`CR_AHEAD` a ahead of the tip); ``source`` ("results.h5"
+        or "dump"); and, for drawing, ``results`` (the /stress arrays) and ``events``.
+    without : list of dict
+        Finished members without fields: ``dir``, ``noise_xi``, ``dump`` (whether it
+        has an atom dump, then not analysable) and ``reason``.
+    """
+    from viscocrack.analysis.readers import read_events
+    from viscocrack.analysis.stress import run_stress
+
+    recs, without = [], []
+    for i in np.flatnonzero(t["status"] == "finished"):
+        d = pathlib.Path(t["folder"][i])
+        base = {"dir": str(d), "noise_xi": float(t["noise_xi"][i])}
+        try:
+            got = run_stress(d, compute=compute)
+        except (ValueError, FileNotFoundError) as exc:
+            without.append({**base, "dump": True, "reason": f"atom dump not analysable: {exc}"})
+            continue
+        if got is None:
+            without.append({**base, "dump": False, "reason": "no atom dump (dump_every = 0)"})
+            continue
+        R, f, source = got
+        recs.append({**base, "noise_T": float(t["noise_T"][i]), "strain": float(t["strain"][i]),
+                     "frame": f, "time": float(R.time[f]), "tip_x": float(R.tip[f, 0]),
+                     "tip_y": float(R.tip[f, 1]),
+                     "tip_speed_cR": float(R.speed[f]) / float(t["c_R"][i]),
+                     "r_star": float(R.attrs["r_star"]),
+                     "r_band": [float(v) for v in R.attrs["r_band"]],
+                     **{k: R[k][f].item() for k in CR_KEYS},
+                     "positive_fraction_ahead": _positive_fraction_ahead(R, f), "source": source,
+                     "results": R, "events": read_events(d / "events.txt")})
+    recs.sort(key=lambda r: r["noise_xi"])
+    return recs, without
+
+
 # ---- figures ----------------------------------------------------------------------------
 def _plt():
     import matplotlib
@@ -489,6 +566,39 @@ def plot_shapes(recs: list[dict], path, label, title: str = "") -> pathlib.Path:
     if title:
         fig.suptitle(title, fontsize=9)
     fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return pathlib.Path(path)
+
+
+def plot_cotterell_rice_maps(recs: list[dict], path, title: str = "") -> pathlib.Path:
+    """One panel per record of :func:`cotterell_rice_data`: the sign of the elastic
+    sigma_yy - sigma_xx on the lab grid (dark > 0, light < 0, as the paper's Fig.
+    f:ruido e-h) at the reported frame, the bonds broken by then (red dots), the tip
+    (red triangle); titled with the fitted T-stress and the raw value at r_star."""
+    from viscocrack.analysis.stress import plot_cotterell_rice
+
+    plt = _plt()
+    n = max(len(recs), 1)
+    # panels as tall as the strip (2.6 in wide each), plus room for the titles
+    aspect = (np.ptp(recs[0]["results"].y_edges) / np.ptp(recs[0]["results"].x_edges)
+              if recs else 3.0)
+    fig, axes = plt.subplots(1, n, figsize=(max(2.6 * n, 5.2), min(12.0, 2.2 * aspect + 2.2)),
+                             squeeze=False, sharey=True)
+    for ax, r in zip(axes[0], recs):
+        plot_cotterell_rice(r["results"], r["frame"], ax=ax, events=r["events"])
+        ax.set_title(f"xi {r['noise_xi']:g}, t = {r['time']:.0f}\n"
+                     f"tip y = {r['tip_y']:.0f} a, v = {r['tip_speed_cR']:.2f} c_R\n"
+                     f"T = {r['t_stress']:.4f}, cr({r['r_star']:g} a) = {r['cr_at_r_star']:.4f}\n"
+                     f"dark {100 * r['positive_fraction_ahead']:.0f} % of {CR_AHEAD:g} a ahead",
+                     fontsize=7)
+        ax.label_outer()
+    band = "-".join(f"{v:g}" for v in recs[0]["r_band"]) if recs else "?"
+    fig.suptitle((title + "\n" if title else "") + "sign of sigma_yy - sigma_xx (elastic): "
+                 "dark > 0, light < 0\nred dots: bonds broken by then, triangle: tip\n"
+                 f"T: T-stress fitted {band} a ahead (stable if T < 0), cr: raw value [K]",
+                 fontsize=8)
+    fig.tight_layout(rect=(0, 0, 1, 0.95))  # room for the four-line suptitle
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return pathlib.Path(path)
@@ -638,6 +748,41 @@ def _jsonable(o):
     return o
 
 
+def noise_cr_figure(t: dict, path, tag: str = "") -> dict:
+    """Draw ``path`` (noise_cr.png, :func:`plot_cotterell_rice_maps`) from the noise
+    sweep's table ``t`` if any finished member has stress fields; returns its numbers
+    (``members``: :func:`cotterell_rice_data` without the arrays), the members without
+    fields, and ``message``: why there is no figure, or which members it lacks ("" if
+    none).  A stale ``path`` from an earlier drawing is removed when nothing is drawn."""
+    recs, without = cotterell_rice_data(t)
+    path = pathlib.Path(path)
+    n_fin = int(np.sum(t["status"] == "finished"))
+    msg = ""
+    if recs:
+        plot_cotterell_rice_maps(recs, path,
+                                 title=f"Cotterell-Rice sign maps, crack mid-strip {tag}")
+        if without:
+            msg = (f"{path.name}: {len(without)} of {n_fin} finished noise members have no "
+                   "stress fields: " + "; ".join(f"xi {w['noise_xi']:g}: {w['reason']}"
+                                                 for w in without))
+    else:
+        path.unlink(missing_ok=True)
+        if not n_fin:
+            why = "the noise sweep has no finished member"
+        elif not any(w["dump"] for w in without):
+            why = f"none of the {n_fin} finished noise members has atom dumps"
+        else:
+            why = (f"none of the {n_fin} finished noise members has stress fields ("
+                   + "; ".join(f"xi {w['noise_xi']:g}: {w['reason']}" for w in without) + ")")
+        msg = (f"{path.name} not drawn: {why}. The Cotterell-Rice maps need dump_every > 0 "
+               "in the noise sweep file (repro_noise.toml and repro_noise_quick.toml set "
+               "1000); dump_every is part of the member id, so a rerun runs new members")
+    return {"figure": path.name if recs else None, "message": msg,
+            "members": [{k: v for k, v in r.items() if k not in ("results", "events")}
+                        for r in recs],
+            "without_fields": without}
+
+
 def make_figures(folders: dict, output, tag: str = "") -> dict:
     """Draw the figures of the sweeps in ``folders`` (figure -> sweep folder) into
     ``output``; returns (and writes to ``output/numbers.json``) the numbers shown."""
@@ -677,6 +822,7 @@ def make_figures(folders: dict, output, tag: str = "") -> dict:
                     title=f"noise, eta0 = 1, W = 50, strain {recs[0]['strain'] if recs else '?'}"
                           f" {tag}; red lines: side branches off the main crack")
         numbers["noise"] = [{k: r[k] for k in keep} for r in recs]
+        numbers["noise_cr"] = noise_cr_figure(tables["noise"], out / "noise_cr.png", tag)
     if "branching" in tables:
         recs = branching_data(tables["branching"])
         plot_branching(recs, out / "branching.png", title=f"branching velocity {tag}")
@@ -697,8 +843,9 @@ def add_reproduce_parser(subparsers) -> argparse.ArgumentParser:
         "reproduce", help="regenerate the paper's figures from the repro_*.toml sweeps",
         description="Run (or resume) inputs/sweeps/repro_{velos,escalado,inertial,noise,"
                     "branching,seed}[_quick].toml and draw velos.png, escalado.png, "
-                    "inertial.png, noise.png, branching.png and seed.png with numbers.json "
-                    "(docs/REPRODUCTION.md).")
+                    "inertial.png, noise.png, noise_cr.png (Cotterell-Rice sign maps; needs "
+                    "the noise members' atom dumps), branching.png and seed.png with "
+                    "numbers.json (docs/REPRODUCTION.md).")
     _add_arguments(p)
     return p
 
@@ -709,7 +856,8 @@ def _add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("-o", "--output", default=None,
                    help="output folder (default runs/reproduce or runs/reproduce-quick)")
     p.add_argument("--figures", default=",".join(FIGURES),
-                   help=f"comma-separated subset of {','.join(FIGURES)}")
+                   help=f"comma-separated subset of {','.join(FIGURES)} (noise draws "
+                        "noise.png and noise_cr.png)")
     p.add_argument("--ranks-per-run", type=int, default=1, metavar="K")
     p.add_argument("--retry-failed", action="store_true")
     p.add_argument("--mode", choices=("auto", "serial", "mpi"), default="auto")
@@ -746,6 +894,8 @@ def reproduce_main(args) -> int:
             return 0
     nums = make_figures(folders, out, tag="(--quick)" if args.quick else "")
     print(f"figures and numbers.json in {out}")
+    if nums.get("noise_cr", {}).get("message"):
+        print(f"  {nums['noise_cr']['message']}")
     fit = nums.get("escalado", {}).get("fit")
     if fit:
         print(f"  collapse fit (v < {fit['vmax_cR']:g} c_R, {fit['n']} points): slope "
