@@ -64,6 +64,7 @@ class Size:
     every: int      # thermo / broken-bond output interval
     quick_steps: int
     quick_every: int
+    only_ranks: tuple = ()    # run on these rank counts only (empty: all)
 
 
 SIZES = {
@@ -73,7 +74,11 @@ SIZES = {
     # 800 000 atoms; the same strain and seed fraction.  500 steps are 25 time units: the
     # crack is only starting (the first bonds beyond the seed break after ~25 time units)
     "large": Size("large", 400, 2000, 0.04, 290, 500, 100, 100, 50),
+    # half the large strip on 1 rank: the base of the weak scaling (the work per rank of
+    # the large strip on 2 ranks)
+    "half": Size("half", 400, 1000, 0.04, 145, 500, 100, 100, 50, only_ranks=(1,)),
 }
+WEAK = ("half", "large", 2)    # base size on 1 rank, size on N ranks, N
 
 SECTIONS = ("Pair", "Bond", "Neigh", "Comm", "Output", "Modify", "Other")
 
@@ -391,7 +396,19 @@ def analyse(runs, sizes, ranks_list):
                          "min": rn["min"] / (nr * r1["max"]),
                          "max": rn["max"] / (nr * r1["min"]), "n": min(rn["n"], r1["n"])}
             g[nr]["parallel_efficiency"] = pe
-        # marginal memory per atom from the peak RSS of the two sizes
+    # weak scaling: the same atoms per rank, rate(N ranks, N x atoms) / (N rate(1 rank))
+    base, big, nw = WEAK
+    if base in out and 1 in out[base] and big in out and nw in out[big]:
+        we = {}
+        for s, r1 in out[base][1]["rate"].items():
+            rn = out[big][nw]["rate"].get(s)
+            if rn is None or r1 is None:
+                continue
+            we[s] = {"median": rn["median"] / (nw * r1["median"]),
+                     "min": rn["min"] / (nw * r1["max"]),
+                     "max": rn["max"] / (nw * r1["min"]), "n": min(rn["n"], r1["n"])}
+        out[big][nw]["weak_efficiency"] = we
+    # marginal memory per atom from the peak RSS of the two sizes
     if "small" in out and "large" in out:
         for nr in out["large"]:
             if nr not in out["small"]:
@@ -445,8 +462,9 @@ def write_report(path, res, args, env, runs, scenes, loads, duration):
     w("")
     w("Scene: triangular strip (paper orientation), pre-strain eps, seed cut of bond type 2 "
       f"(u_th = 0) in the lowest rows, grips = atom types 2 and 3 not integrated, K = {K_SPRING:g}, "
-      f"eta0 = {ETA0:g}, u_th = {U_TH:g}, dt = {DT:g}, fix nve + fix enforce2d, no pair style, "
-      "1 OpenMP thread per rank.")
+      f"eta0 = {ETA0:g}, u_th = {U_TH:g}, dt = {DT:g}, no pair style, neighbor check every 5 "
+      "steps, 1 OpenMP thread per rank. Integrator: fix nve/2d (the viscocrack scene) for "
+      "kelvin/break, fix nve + fix enforce2d for the LAMMPS styles.")
     w("")
     w("| size | W x L | atoms | bonds | eps | seed rows | seed bonds | steps |")
     w("|---|---|---|---|---|---|---|---|")
@@ -499,6 +517,40 @@ def write_report(path, res, args, env, runs, scenes, loads, duration):
                 if "parallel_efficiency" in g:
                     w(f"| {name} | {nr} | " + " | ".join(
                         fmt(g["parallel_efficiency"].get(s)) for s in lst) + " |")
+        w("")
+
+    base, big, nw = WEAK
+    if big in res and nw in res[big] and res[big][nw].get("weak_efficiency"):
+        we = res[big][nw]["weak_efficiency"]
+        w(f"## Weak scaling, rate({big} on {nw} ranks) / ({nw} x rate({base} on 1 rank))")
+        w("")
+        w(f"The {base} strip ({SIZES[base].W} x {SIZES[base].L}) has the atoms per rank of the "
+          f"{big} strip on {nw} ranks; an efficiency of 1 means the time per step stays the same "
+          "when the strip and the ranks grow together. Spread as above.")
+        w("")
+        lst = [s for s in styles if s in we]
+        w("| ranks | " + " | ".join(lst) + " |")
+        w("|---|" + "---|" * len(lst))
+        w(f"| 1 -> {nw} | " + " | ".join(fmt(we.get(s)) for s in lst) + " |")
+        w("")
+
+    st = [s for s in env.get("stream", []) if s]
+    if st:
+        w("## Memory bandwidth")
+        w("")
+        w("`kernel/stream.cpp` (the STREAM kernels, 256 MiB per array, best of 5), before and "
+          "after the benchmark, one copy and one copy per core at once (the sum: what the "
+          "cores share); GB/s as STREAM counts them (a store once; the cache also reads the "
+          "line it writes, so the traffic of copy is 3/2 of the figure).")
+        w("")
+        w("| when | copies | copy | scale | add | triad | read |")
+        w("|---|---|---|---|---|---|---|")
+        for k, s in enumerate(st):
+            when = "before" if k < len(st) / 2 else "after"
+            w(f"| {when} | {s.get('copies', 1)} | {s['copy_gbs']:.1f} | {s['scale_gbs']:.1f} | "
+              f"{s['add_gbs']:.1f} | {s['triad_gbs']:.1f} | {s['read_gbs']:.1f} |")
+        w("")
+        w("docs/cost_model.md sets the rates above against these figures.")
         w("")
 
     w("## LAMMPS timing breakdown, % of the loop time")
@@ -628,6 +680,31 @@ def plot(path, res, styles):
 # ---------------------------------------------------------------------------
 
 
+def run_stream(workdir, cxx, mpiexec=None, copies=1):
+    """Memory bandwidth (kernel/stream.cpp), GB/s: one copy, or `copies` copies at once
+    (started by mpiexec; the figures are then the sums over the copies, i.e. what the
+    cores share).  {} if it cannot be built or run."""
+    exe = workdir / "stream"
+    src = HERE / "kernel" / "stream.cpp"
+    try:
+        if not exe.exists() or exe.stat().st_mtime < src.stat().st_mtime:
+            subprocess.run([cxx, "-O3", "-march=native", "-std=c++17", "-o", str(exe), str(src)],
+                           check=True)
+        cmd = [str(exe), "256", "5"]
+        if copies > 1:
+            cmd = [mpiexec, "-n", str(copies)] + cmd
+        out = subprocess.run(cmd, capture_output=True, text=True, check=True)
+        rows = [json.loads(ln) for ln in out.stdout.splitlines() if ln.strip().startswith("{")]
+        if len(rows) != copies:
+            raise ValueError(f"expected {copies} result lines, got {len(rows)}")
+        res = {k: sum(r[k] for r in rows) for k in rows[0] if k.endswith("_gbs")}
+        res["copies"] = copies
+        return res
+    except (OSError, subprocess.CalledProcessError, ValueError) as e:
+        print(f"stream bandwidth not measured: {e}", flush=True)
+        return {}
+
+
 def build_kernel(workdir, cxx):
     exe = workdir / "lower_bound"
     if not exe.exists() or exe.stat().st_mtime < KERNEL_SRC.stat().st_mtime:
@@ -643,7 +720,9 @@ def main(argv=None):
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--repeats", type=int, default=None,
                     help="rounds of interleaved runs (default 5; 3 with --quick)")
-    ap.add_argument("--sizes", default="small,large", help="comma list of: small, large")
+    ap.add_argument("--sizes", default="small,large,half",
+                    help="comma list of: small, large, half (half: 1 rank only, the base of "
+                         "the weak scaling)")
     ap.add_argument("--ranks", default="1,2", help="comma list of MPI rank counts")
     ap.add_argument("--styles", default="kelvin/break,bpm/spring,harmonic,lower bound",
                     help="comma list of styles (default: all four)")
@@ -695,6 +774,10 @@ def main(argv=None):
     if LB in args.styles:
         tools["kernel"] = build_kernel(workdir, tools["cxx"])
     info = environment_info(tools)
+    nmax = max(ranks_list)
+    info["stream"] = [run_stream(workdir, tools["cxx"])]
+    if nmax > 1:
+        info["stream"].append(run_stream(workdir, tools["cxx"], tools["mpiexec"], nmax))
 
     t_start = time.perf_counter()
     loads = [os.getloadavg()]
@@ -708,6 +791,8 @@ def main(argv=None):
         scene = prepare_scene(size, workdir)
         scenes[name] = scene
         for nr in ranks_list:
+            if size.only_ranks and nr not in size.only_ranks:
+                continue
             for rnd in range(args.repeats):
                 for style in args.styles:
                     if style == LB and nr != 1:
@@ -725,6 +810,9 @@ def main(argv=None):
                           f"{r['rate']:8.2f} Matom-steps/s  broken {r['broken']}", flush=True)
     loads.append(os.getloadavg())
     duration = time.perf_counter() - t_start
+    info["stream"].append(run_stream(workdir, tools["cxx"]))
+    if nmax > 1:
+        info["stream"].append(run_stream(workdir, tools["cxx"], tools["mpiexec"], nmax))
 
     # LAMMPS version from one log
     logs = list((workdir / f"runs-{stamp}").glob("*/log.lammps"))
