@@ -14,6 +14,7 @@ import pytest
 
 from viscocrack.analysis.stress import run_stress
 from viscocrack.workflows import reproduce as rp
+from viscocrack.workflows import theory
 from viscocrack.workflows.sweep import load_sweep, read_table, run_sweep
 
 
@@ -69,6 +70,22 @@ def test_cli_wiring():
     assert args.quick and args.output == "x" and args.figures == "velos"
     args.figures = "nonsense"
     assert rp.reproduce_main(args) == 2
+
+
+def test_classify_trapped_needs_the_seed_state():
+    """A slow crack that outran the seed cut (eta0 >= 7) is not trapped; a front at the
+    cut's speed that never led it is."""
+    cR = theory.wave_speed_R(K=1.0)
+    vseed = 0.05 / cR
+    t = {"id": np.array(["a", "b", "c", "d"]), "status": np.array(["finished"] * 4),
+         "seed_speed": np.full(4, 0.05), "c_R": np.full(4, cR),
+         "terminal_velocity_cR": np.array([1.2 * vseed, 1.2 * vseed, 1.2 * vseed, 0.6]),
+         "seed_state": np.array([1, 0, 2, 1]), "branched": np.array([0, 0, 0, 0]),
+         "grip_breaks": np.array([0, 0, 0, 0])}
+    assert rp.classify(t).tolist() == ["straight", "trapped", "straight", "straight"]
+    # without the seed state (older tables) the velocity rule alone decides
+    del t["seed_state"]
+    assert rp.classify(t).tolist() == ["trapped", "trapped", "trapped", "straight"]
 
 
 def test_pipeline_on_a_tiny_real_sweep(tmp_path):

@@ -130,11 +130,17 @@ def classify(t: dict) -> np.ndarray:
     (not branched, but bonds next to the grips broke: the clamped edges failed);
     "arrested" (no terminal velocity, nothing branched: the crack stopped); or
     "straight".  A terminal velocity above 1.2 c_R (a few fragments near the far edge
-    stopping the run) counts as none: see :func:`velocity_column`."""
+    stopping the run) counts as none: see :func:`velocity_column`.
+
+    Trapped needs both: the seed fix never saw the crack lead its cut (``seed_state``
+    0; 1 means the crack outran the cut, 2 that the cut stopped at its length and the
+    crack went on or not by itself) and a front no faster than 1.5 x the cut.  The
+    velocity alone calls slow cracks that did outrun the cut (eta0 >= 7) trapped."""
     n = len(t["id"])
     out = np.array(["pending"] * n, dtype=object)
     cR = theory.wave_speed_R(K=1.0)
     v_all = velocity_column(t)
+    state = np.asarray(t.get("seed_state", np.full(n, np.nan)), float)
     for i in range(n):
         st = str(t["status"][i])
         if st != "finished":
@@ -142,7 +148,8 @@ def classify(t: dict) -> np.ndarray:
             continue
         v = float(v_all[i])
         seed = float(t["seed_speed"][i]) / (float(t["c_R"][i]) if np.isfinite(t["c_R"][i]) else cR)
-        if np.isfinite(v) and v < 1.5 * seed:
+        outran = state[i] in (1.0, 2.0)
+        if not outran and np.isfinite(v) and v < 1.5 * seed:
             out[i] = "trapped"
         elif int(t["branched"][i]) == 1:
             out[i] = "branched"
