@@ -20,8 +20,8 @@ import pytest
 
 from conftest import NPROC
 from viscocrack.workflows import lammps_env
-from viscocrack.workflows.sweep import (SweepError, SweepProgress, load_sweep, member_id,
-                                        read_table, run_sweep)
+from viscocrack.workflows.sweep import (SweepError, SweepProgress, deck_fingerprint, load_sweep,
+                                        member_id, read_table, run_sweep)
 
 TINY = pathlib.Path(__file__).resolve().parent.parent / "inputs" / "sweeps" / "tiny.toml"
 GOOD = 3  # tiny.toml: W = 12, 14, 16 finish; strain 0.5 and dt 0.6 fail
@@ -51,8 +51,9 @@ def write(tmp_path, text, name="s.toml"):
 
 
 def mtimes(out: pathlib.Path) -> dict:
-    return {p.relative_to(out): p.stat().st_mtime_ns for p in (out / "members").rglob("*")
-            if p.is_file()}
+    """Modification times of the member files, keyed by (member id, ...) paths."""
+    root = out / "members"
+    return {p.relative_to(root): p.stat().st_mtime_ns for p in root.rglob("*") if p.is_file()}
 
 
 def lammps_below(out: pathlib.Path) -> list[int]:
@@ -205,8 +206,30 @@ def test_rerun_redoes_nothing_and_retry_failed_only_the_failed(serial, tmp_path)
     t = read_table(out)
     for mid, status in zip(t["id"], t["status"]):
         files = [k for k in before if k.parts[0] == mid]
-        assert all((after[k] == before[k]) == (status == "finished") for k in files), mid
+        assert files, mid
+        assert all((after.get(k) == before[k]) == (status == "finished") for k in files), mid
     assert list(t["status"]) == ["finished"] * GOOD + ["failed", "failed"]
+
+
+def test_members_run_with_another_deck_are_kept_reported_and_rerun_on_request(serial, tmp_path):
+    out = tmp_path / "stale"
+    shutil.copytree(serial[0], out)
+    t = read_table(out)
+    first = out / t["dir"][0]
+    info = json.loads((first / "member.json").read_text())
+    assert info["deck_sha256"] == deck_fingerprint()
+    info["deck_sha256"] = "0" * 12    # as if run before a change of in.crack.lmp
+    (first / "member.json").write_text(json.dumps(info))
+    before = mtimes(out)
+    proc = subprocess.run(sweep_cmd(TINY, "-o", out), capture_output=True, text=True, timeout=120)
+    assert "1 finished member(s) ran with another in.crack.lmp" in proc.stderr, proc.stderr
+    assert "--rerun-stale" in proc.stderr and mtimes(out) == before    # kept, nothing rerun
+    run_sweep(TINY, output=out, rerun_stale=True, progress=False)
+    after = mtimes(out)
+    rerun = {k.parts[0] for k in before if after.get(k) != before[k]}
+    assert rerun == {t["id"][0]}
+    assert json.loads((first / "member.json").read_text())["deck_sha256"] == deck_fingerprint()
+    assert list(read_table(out)["status"]) == ["finished"] * GOOD + ["failed", "failed"]
 
 
 @pytest.mark.mpi

@@ -86,7 +86,8 @@ def sweep_file(figure: str, quick: bool = False, folder: str | os.PathLike | Non
 
 def run_reproduction(output: str | os.PathLike, quick: bool = False, *, figures=FIGURES,
                      ranks_per_run: int = 1, retry_failed: bool = False, progress: bool = True,
-                     mode: str = "auto", sweeps_folder=None) -> dict[str, pathlib.Path]:
+                     mode: str = "auto", sweeps_folder=None,
+                     rerun_stale: bool = False) -> dict[str, pathlib.Path]:
     """Run (or resume) the sweeps of ``figures``; returns figure -> sweep output folder."""
     from .sweep import load_sweep, run_sweep
 
@@ -98,7 +99,8 @@ def run_reproduction(output: str | os.PathLike, quick: bool = False, *, figures=
         name = load_sweep(path).name
         folders[fig] = pathlib.Path(run_sweep(path, ranks_per_run=ranks_per_run,
                                               retry_failed=retry_failed, progress=progress,
-                                              output=out / name, mode=mode))
+                                              output=out / name, mode=mode,
+                                              rerun_stale=rerun_stale))
     return folders
 
 
@@ -867,6 +869,8 @@ def _add_arguments(p: argparse.ArgumentParser) -> None:
                         "noise.png and noise_cr.png)")
     p.add_argument("--ranks-per-run", type=int, default=1, metavar="K")
     p.add_argument("--retry-failed", action="store_true")
+    p.add_argument("--rerun-stale", action="store_true",
+                   help="rerun finished members that ran with another in.crack.lmp")
     p.add_argument("--mode", choices=("auto", "serial", "mpi"), default="auto")
     p.add_argument("--plot-only", action="store_true",
                    help="draw the figures from what the sweeps have finished; run nothing")
@@ -892,7 +896,8 @@ def reproduce_main(args) -> int:
             folders = run_reproduction(out, args.quick, figures=figs,
                                        ranks_per_run=args.ranks_per_run,
                                        retry_failed=args.retry_failed,
-                                       progress=not args.quiet, mode=args.mode)
+                                       progress=not args.quiet, mode=args.mode,
+                                       rerun_stale=args.rerun_stale)
     except (SweepError, FileNotFoundError) as exc:
         print(f"viscocrack reproduce: {exc}", file=sys.stderr)
         return 2

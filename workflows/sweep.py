@@ -191,6 +191,17 @@ def member_id(values: dict) -> str:
     return hashlib.sha256(blob.encode()).hexdigest()[:12]
 
 
+def deck_fingerprint() -> str:
+    """sha256 (12 hex digits) of the installed crack deck, ``inputs/in.crack.lmp``.
+
+    Recorded in every member's ``member.json``: a member id hashes the scene parameters
+    only, so a finished member whose deck differs from the current one is *stale* --
+    kept, reported on resume, rerun with ``rerun_stale``."""
+    from .demo import deck_path
+
+    return hashlib.sha256(deck_path("in.crack.lmp").read_bytes()).hexdigest()[:12]
+
+
 @dataclasses.dataclass
 class Member:
     """One run of a sweep.
@@ -422,7 +433,8 @@ def prepare_member(sweep: Sweep, member: Member, work: pathlib.Path, *, lammps_i
     _write_json(work / "member.json", {
         "schema": SCHEMA, "sweep": sweep.name, "id": member.id, "label": member.label,
         "overrides": member.overrides, "params": member.values, "ranks": ranks,
-        "host": os.uname().nodename, "started": time.strftime("%Y-%m-%dT%H:%M:%S%z")})
+        "host": os.uname().nodename, "started": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+        "deck_sha256": deck_fingerprint()})
     if lammps_inputs:
         from .lattice import build_strip, write_data
 
@@ -474,6 +486,14 @@ def _finalize(work: pathlib.Path, final: pathlib.Path) -> None:
     final.parent.mkdir(parents=True, exist_ok=True)
     os.rename(work, final)
     _fsync_dir(final.parent)
+
+
+def _member_deck(d: pathlib.Path) -> str | None:
+    """The deck fingerprint a member ran with (None if not recorded)."""
+    try:
+        return json.loads((d / "member.json").read_text()).get("deck_sha256")
+    except (OSError, ValueError):
+        return None
 
 
 def _record_from_disk(d: pathlib.Path, state: str) -> dict:
@@ -764,10 +784,12 @@ def _headline(error: str) -> str:
 class _Book:
     """The manager's view: records, the queue of members to run, the table."""
 
-    def __init__(self, sweep: Sweep, retry_failed: bool, progress: SweepProgress | None):
+    def __init__(self, sweep: Sweep, retry_failed: bool, progress: SweepProgress | None,
+                 rerun_stale: bool = False):
         self.sweep = sweep
         self.out = sweep.output
         self.retry_failed = retry_failed
+        self.rerun_stale = rerun_stale
         self.records: dict[str, dict] = {}
         self.queue: list[Member] = []
         self.progress = progress
@@ -787,13 +809,18 @@ class _Book:
         (out / "members").mkdir(exist_ok=True)
         _atomic(out / ("sweep" + (self.sweep.path.suffix or ".toml")),
                 lambda p: pathlib.Path(p).write_text(self.sweep.text))
+        deck = deck_fingerprint()
+        stale = []
         for m in self.sweep.members:
             d = _member_dir(out, m.id)
             state = _state(d)
             if state is None:  # a member folder with neither marker: not ours to trust
                 shutil.rmtree(d)
                 state = PENDING
-            if state == FAILED and self.retry_failed:
+            if state == FINISHED and _member_deck(d) != deck:
+                stale.append(m.id)
+            if (state == FAILED and self.retry_failed) or (
+                    state == FINISHED and self.rerun_stale and m.id in stale):
                 trash = _work_dir(out, m.id + ".old")
                 trash.parent.mkdir(exist_ok=True)
                 os.rename(d, trash)
@@ -803,6 +830,15 @@ class _Book:
                 self.queue.append(m)
             else:
                 self.records[m.id] = _record_from_disk(d, state)
+        kept = [s for s in stale if s in self.records]
+        if kept:
+            msg = (f"sweep {self.sweep.name}: {len(kept)} finished member(s) ran with another "
+                   f"in.crack.lmp than this one, or did not record it (deck {deck}; e.g. "
+                   f"{kept[0]}); their results are kept -- rerun them with --rerun-stale")
+            if self.progress is not None:
+                self.progress.note(msg)
+            else:
+                print(msg, file=sys.stderr)
         if self.progress is not None:
             for rec in self.records.values():
                 if rec["status"] == FINISHED:
@@ -942,12 +978,13 @@ class _Interrupts:
             raise SweepInterrupted(self.signum)
 
 
-def _run_serial(sweep: Sweep, k: int, retry_failed: bool, progress: bool) -> None:
+def _run_serial(sweep: Sweep, k: int, retry_failed: bool, progress: bool,
+                rerun_stale: bool = False) -> None:
     from .run import run_crack
 
     intr = _Interrupts()
     bar = SweepProgress(sweep.name, len(sweep.members), 1, enabled=progress)
-    book = _Book(sweep, retry_failed, bar)
+    book = _Book(sweep, retry_failed, bar, rerun_stale)
     intr.install()
     try:
         with intr.critical():
@@ -1073,7 +1110,8 @@ def _run_inprocess(sweep: Sweep, m: Member, sub, world) -> dict | None:
     return _record_from_disk(final, FINISHED)
 
 
-def _run_ensemble(sweep: Sweep, k: int, retry_failed: bool, progress: bool) -> None:
+def _run_ensemble(sweep: Sweep, k: int, retry_failed: bool, progress: bool,
+                  rerun_stale: bool = False) -> None:
     from mpi4py import MPI  # before lammps (the wheel's liblammps needs MPICH loaded)
 
     world = MPI.COMM_WORLD
@@ -1088,7 +1126,7 @@ def _run_ensemble(sweep: Sweep, k: int, retry_failed: bool, progress: bool) -> N
     slots = n_groups - 1 if dedicated else n_groups
     bar = SweepProgress(sweep.name, len(sweep.members), slots,
                         enabled=progress and rank == 0)
-    book = _Book(sweep, retry_failed, bar) if rank == 0 else None
+    book = _Book(sweep, retry_failed, bar, rerun_stale) if rank == 0 else None
     err = None
     if rank == 0:
         try:
@@ -1232,7 +1270,7 @@ class _Manager:
 # ---- entry points -------------------------------------------------------------------------
 def run_sweep(path: str | os.PathLike, ranks_per_run: int = 1, retry_failed: bool = False,
               progress: bool = True, *, output: str | os.PathLike | None = None,
-              mode: str = "auto") -> pathlib.Path:
+              mode: str = "auto", rerun_stale: bool = False) -> pathlib.Path:
     """Run (or resume) a sweep; returns its output folder (``table.h5`` in it).
 
     Parameters
@@ -1250,6 +1288,9 @@ def run_sweep(path: str | os.PathLike, ranks_per_run: int = 1, retry_failed: boo
         Output folder instead of the file's ``[sweep] output``.
     mode : "auto" | "serial" | "mpi"
         "auto": ensemble mode when started by mpiexec (PMI variables), else serial.
+    rerun_stale : bool
+        Rerun finished members that ran with another ``in.crack.lmp`` than the
+        installed one (default: keep them and say so; see :func:`deck_fingerprint`).
 
     Raises
     ------
@@ -1264,9 +1305,9 @@ def run_sweep(path: str | os.PathLike, ranks_per_run: int = 1, retry_failed: boo
         raise SweepError(f"mode = {mode!r}: need 'auto', 'serial' or 'mpi'")
     sweep = load_sweep(path, output)
     if mode == "mpi" or (mode == "auto" and _under_mpi()):
-        _run_ensemble(sweep, ranks_per_run, retry_failed, progress)
+        _run_ensemble(sweep, ranks_per_run, retry_failed, progress, rerun_stale)
     else:
-        _run_serial(sweep, ranks_per_run, retry_failed, progress)
+        _run_serial(sweep, ranks_per_run, retry_failed, progress, rerun_stale)
     return sweep.output
 
 
@@ -1289,6 +1330,8 @@ def _add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--ranks-per-run", type=int, default=1, metavar="K",
                    help="MPI ranks per member (ensemble: the job's ranks must be a multiple of K)")
     p.add_argument("--retry-failed", action="store_true", help="rerun members that failed before")
+    p.add_argument("--rerun-stale", action="store_true",
+                   help="rerun finished members that ran with another in.crack.lmp")
     p.add_argument("--mode", choices=("auto", "serial", "mpi"), default="auto",
                    help="auto (default): ensemble when started by mpiexec, else serial")
     p.add_argument("--list", action="store_true",
@@ -1317,7 +1360,7 @@ def sweep_main(args: argparse.Namespace) -> int:
                 _list(sweep)
             return 0
         out = run_sweep(args.file, args.ranks_per_run, args.retry_failed, not args.quiet,
-                        output=args.output, mode=args.mode)
+                        output=args.output, mode=args.mode, rerun_stale=args.rerun_stale)
     except SweepError as exc:
         if rank0:
             print(f"viscocrack sweep: {exc}", file=sys.stderr)
