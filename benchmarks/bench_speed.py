@@ -335,6 +335,19 @@ def fmt(s, digits=3):
     return f"{s['median']:.{digits}g} ({s['min']:.{digits}g}-{s['max']:.{digits}g})"
 
 
+def efficiency(rate1, rate_n, n):
+    """rate(n ranks) / (n rate(1 rank)) per style, from the medians; the spread pairs the
+    extremes (slowest n-rank run over the fastest 1-rank run .. fastest over slowest)."""
+    out = {}
+    for s, r1 in rate1.items():
+        rn = rate_n.get(s)
+        if rn is None or r1 is None:
+            continue
+        out[s] = {"median": rn["median"] / (n * r1["median"]), "min": rn["min"] / (n * r1["max"]),
+                  "max": rn["max"] / (n * r1["min"]), "n": min(rn["n"], r1["n"])}
+    return out
+
+
 def analyse(runs, sizes, ranks_list):
     """runs: list of dicts with size, ranks, round, style and the measurements."""
     out = {}
@@ -387,27 +400,11 @@ def analyse(runs, sizes, ranks_list):
         for nr in rks:
             if nr == 1:
                 continue
-            pe = {}
-            for s, r1 in g[1]["rate"].items():
-                rn = g[nr]["rate"].get(s)
-                if rn is None or r1 is None:
-                    continue
-                pe[s] = {"median": rn["median"] / (nr * r1["median"]),
-                         "min": rn["min"] / (nr * r1["max"]),
-                         "max": rn["max"] / (nr * r1["min"]), "n": min(rn["n"], r1["n"])}
-            g[nr]["parallel_efficiency"] = pe
+            g[nr]["parallel_efficiency"] = efficiency(g[1]["rate"], g[nr]["rate"], nr)
     # weak scaling: the same atoms per rank, rate(N ranks, N x atoms) / (N rate(1 rank))
     base, big, nw = WEAK
     if base in out and 1 in out[base] and big in out and nw in out[big]:
-        we = {}
-        for s, r1 in out[base][1]["rate"].items():
-            rn = out[big][nw]["rate"].get(s)
-            if rn is None or r1 is None:
-                continue
-            we[s] = {"median": rn["median"] / (nw * r1["median"]),
-                     "min": rn["min"] / (nw * r1["max"]),
-                     "max": rn["max"] / (nw * r1["min"]), "n": min(rn["n"], r1["n"])}
-        out[big][nw]["weak_efficiency"] = we
+        out[big][nw]["weak_efficiency"] = efficiency(out[base][1]["rate"], out[big][nw]["rate"], nw)
     # marginal memory per atom from the peak RSS of the two sizes
     if "small" in out and "large" in out:
         for nr in out["large"]:

@@ -148,10 +148,10 @@ def main(argv=None):
     if m_small:
         w(f"| kelvin/break, small (in cache), 1 rank | {m_small:.1f} | (cache) | - |")
     w("")
-    w(f"Flop rate of the large strip on 1 rank: "
-      + (f"{rate(S, 'large', 1, 'kelvin/break') * flops / 1e3:.2f} GFlop/s" if rate(S, 'large', 1, 'kelvin/break') else "?")
-      + "; the small strip: "
-      + (f"{m_small * flops / 1e3:.2f} GFlop/s" if m_small else "?") + ".")
+    gflops = {s: f"{m * flops / 1e3:.2f} GFlop/s" if m else "?"
+              for s, m in (("large", rate(S, "large", 1, "kelvin/break")), ("small", m_small))}
+    w(f"Flop rate of the large strip on 1 rank: {gflops['large']}; the small strip: "
+      f"{gflops['small']}.")
     w("")
 
     # cluster estimate from the weak scaling

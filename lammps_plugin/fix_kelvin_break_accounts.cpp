@@ -108,7 +108,7 @@ void FixKelvinBreakAccounts::min_pre_exchange() { collect_ghosts(); }
 void FixKelvinBreakAccounts::setup_post_neighbor() { clear_ghosts(); }
 void FixKelvinBreakAccounts::post_neighbor() { clear_ghosts(); }
 // the minimizer calls no post_neighbor hooks
-void FixKelvinBreakAccounts::setup_pre_neighbor() { if (update->whichflag == 2) clear_ghosts(); }
+void FixKelvinBreakAccounts::setup_pre_neighbor() { clear_ghosts(); }
 void FixKelvinBreakAccounts::min_pre_neighbor() { clear_ghosts(); }
 
 /* ---------------------------------------------------------------------- */
@@ -201,7 +201,6 @@ void FixKelvinBreakAccounts::pre_force(int)
 
 void FixKelvinBreakAccounts::post_force(int)
 {
-  pending_weight = heun_mode ? 1.0 : 0.25;
   // last step of the run, or a restart will be written: record the half kick
   const bigint step = update->ntimestep;
   capture = !heun_mode && (step == update->laststep ||

@@ -55,7 +55,8 @@ namespace {
 struct dbl3_t { double x, y, z; };
 }    // namespace
 
-template <int RMASS> void FixViscocrackNVE2D::kick_drift()
+// half kick of v, and with DRIFT the drift of x that follows it
+template <int RMASS, int DRIFT> void FixViscocrackNVE2D::kick()
 {
   const int nlocal = atom->nlocal;
   if (nlocal == 0) return;
@@ -70,34 +71,19 @@ template <int RMASS> void FixViscocrackNVE2D::kick_drift()
     const double dtfm = RMASS ? dtf / rmass[i] : dtfm_t[type[i]];
     v[i].x += dtfm * f[i].x;
     v[i].y += dtfm * f[i].y;
-    x[i].x += dtv * v[i].x;
-    x[i].y += dtv * v[i].y;
-  }
-}
-
-template <int RMASS> void FixViscocrackNVE2D::kick()
-{
-  const int nlocal = atom->nlocal;
-  if (nlocal == 0) return;
-  auto *const v = (dbl3_t *) atom->v[0];
-  const auto *const f = (const dbl3_t *) atom->f[0];
-  const int *mask = atom->mask, *type = atom->type;
-  const double *rmass = atom->rmass;
-  const double *dtfm_t = dtfm_type.data();
-  for (int i = 0; i < nlocal; i++) {
-    if (!(mask[i] & groupbit)) continue;
-    const double dtfm = RMASS ? dtf / rmass[i] : dtfm_t[type[i]];
-    v[i].x += dtfm * f[i].x;
-    v[i].y += dtfm * f[i].y;
+    if (DRIFT) {
+      x[i].x += dtv * v[i].x;
+      x[i].y += dtv * v[i].y;
+    }
   }
 }
 
 void FixViscocrackNVE2D::initial_integrate(int)
 {
-  if (atom->rmass) kick_drift<1>(); else kick_drift<0>();
+  if (atom->rmass) kick<1, 1>(); else kick<0, 1>();
 }
 
 void FixViscocrackNVE2D::final_integrate()
 {
-  if (atom->rmass) kick<1>(); else kick<0>();
+  if (atom->rmass) kick<1, 0>(); else kick<0, 0>();
 }

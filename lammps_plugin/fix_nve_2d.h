@@ -24,8 +24,7 @@ class FixViscocrackNVE2D : public Fix {
  private:
   double dtv, dtf;
   std::vector<double> dtfm_type;    // dtf / mass by atom type (no per-atom division)
-  template <int RMASS> void kick_drift();
-  template <int RMASS> void kick();
+  template <int RMASS, int DRIFT> void kick();
 };
 
 }    // namespace LAMMPS_NS

@@ -88,3 +88,35 @@ def total_energy(lmp, cid: str = "kb") -> float:
     """ke + ebond + dissipated + carried away by broken bonds, at the last step."""
     d = books(lmp, cid)
     return lmp.get_thermo("ke") + lmp.get_thermo("ebond") + d[0] + d[1]
+
+
+_TWO_ATOMS = """two atoms on the x axis
+
+2 atoms
+1 atom types
+1 bonds
+1 bond types
+
+-10 10 xlo xhi
+-10 10 ylo yhi
+-0.5 0.5 zlo zhi
+
+Masses
+
+1 1.0
+
+Atoms # bond
+
+1 1 1 0.0 0.0 0.0
+2 1 1 {x2!r} 0.0 0.0
+
+Bonds
+
+1 1 1 2
+"""
+
+
+def two_atoms_data(x2: float) -> str:
+    """LAMMPS data file (atom_style bond): atom 1 at the origin, atom 2 at (x2, 0), one bond."""
+    return _TWO_ATOMS.format(x2=float(x2))
+

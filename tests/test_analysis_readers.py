@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from conftest import preamble, run_lmp
+from conftest import preamble, run_lmp, two_atoms_data
 from test_analysis_synthetic import HEADER, row, straight, write_events
 from viscocrack.analysis.readers import read_events, read_thermo, read_thermo_runs, universe
 from viscocrack.workflows.lattice import StripParams, build_strip, write_data
@@ -96,7 +96,7 @@ def test_not_an_event_file(tmp_path):
 
 def test_real_event_file(tmp_path):
     """An event file written by the plugin (two atoms pulled apart)."""
-    (tmp_path / "two.data").write_text(TWO_ATOMS)
+    (tmp_path / "two.data").write_text(two_atoms_data(1.02))
     run_lmp(TWO_ATOM_DECK.format(v2=8.0), tmp_path)
     ev = read_events(tmp_path / "events.txt")
     assert len(ev) == 1 and (ev.id1[0], ev.id2[0]) == (1, 2)
@@ -104,31 +104,6 @@ def test_real_event_file(tmp_path):
 
 
 # --- thermo ----------------------------------------------------------------------
-
-TWO_ATOMS = """two atoms on the x axis
-
-2 atoms
-1 atom types
-1 bonds
-1 bond types
-
--10 10 xlo xhi
--10 10 ylo yhi
--0.5 0.5 zlo zhi
-
-Masses
-
-1 1.0
-
-Atoms # bond
-
-1 1 1 0.0 0.0 0.0
-2 1 1 1.02 0.0 0.0
-
-Bonds
-
-1 1 1 2
-"""
 
 # two runs; in the second, atom 2 is shot out: its bond breaks (an event), it leaves
 # the fixed box (a WARNING inside the thermo block) and fix print writes into the block
@@ -154,7 +129,7 @@ run 300
 
 @pytest.fixture
 def two_atom_log(tmp_path):
-    (tmp_path / "two.data").write_text(TWO_ATOMS)
+    (tmp_path / "two.data").write_text(two_atoms_data(1.02))
     run_lmp(TWO_ATOM_DECK.format(v2=8.0), tmp_path)
     return tmp_path / "log.lammps"
 

@@ -6,18 +6,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from conftest import NPROC, read_events, run_lmp
+from conftest import NPROC, preamble, read_events, run_lmp
 from viscocrack.workflows.periodic import build_periodic, write_periodic_data
 
 # a hot periodic lattice in which some bonds break
-SCENE = """
-units lj
-dimension 2
-atom_style bond
-boundary p p p
-special_bonds lj/coul 1 1 1
-comm_modify vel yes
-newton off {newton}
+SCENE = "\n".join(preamble("p p p", newton="off {newton}")) + """
 read_data lat.data
 bond_style kelvin/break
 bond_coeff 1 1.0 1.0 0.3 0.1

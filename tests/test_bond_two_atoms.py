@@ -5,36 +5,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from conftest import books, energy_thermo, preamble, read_events, total_energy
-
-TWO_ATOMS = """two atoms on the x axis
-
-2 atoms
-1 atom types
-1 bonds
-1 bond types
-
--10 10 xlo xhi
--10 10 ylo yhi
--0.5 0.5 zlo zhi
-
-Masses
-
-1 1.0
-
-Atoms # bond
-
-1 1 1 0.0 0.0 0.0
-2 1 1 {x2!r} 0.0 0.0
-
-Bonds
-
-1 1 1 2
-"""
+from conftest import (books, energy_thermo, preamble, read_events, total_energy,
+                      two_atoms_data)
 
 
 def setup_two(lmp, tmp_path, x2, K, eta0, uth=0.1, style_args="", dt=1e-3):
-    (tmp_path / "two.data").write_text(TWO_ATOMS.format(x2=float(x2)))
+    (tmp_path / "two.data").write_text(two_atoms_data(x2))
     lmp.commands_list(preamble("f f p"))
     lmp.command(f"read_data {tmp_path / 'two.data'}")
     lmp.command(f"bond_style kelvin/break {style_args}")

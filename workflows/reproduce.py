@@ -467,6 +467,20 @@ def _plt():
     return plt
 
 
+def _save(fig, path, title: str = "", rect=None) -> pathlib.Path:
+    """Finish a reproduction figure: optional suptitle, tight layout, written atomically
+    (a killed run leaves the old picture or the new one, never half of one), closed."""
+    import matplotlib.pyplot as plt
+
+    from viscocrack.analysis.files import atomic_savefig
+
+    if title:
+        fig.suptitle(title, fontsize=9)
+    fig.tight_layout(rect=rect)
+    atomic_savefig(fig, path, dpi=110)
+    plt.close(fig)
+    return pathlib.Path(path)
+
 def plot_velos(curves: list[dict], path, title: str = "") -> pathlib.Path:
     """v/c_R against Delta (top) and strain (bottom), one panel per W, one colour per
     eta0: filled = straight, X = branched (the curve ends there), open red ring = the
@@ -510,10 +524,7 @@ def plot_velos(curves: list[dict], path, title: str = "") -> pathlib.Path:
     fig.suptitle((title + "\n" if title else "") + "o straight, X branched (last point), "
                  "red ring: grips broke, v at 0: trapped, open square: no terminal velocity "
                  "(arrested / fragmented); dotted: Yoffe 0.684 c_R", fontsize=9)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return pathlib.Path(path)
+    return _save(fig, path)
 
 
 def plot_collapse(col: dict, path, title: str = "") -> pathlib.Path:
@@ -542,10 +553,7 @@ def plot_collapse(col: dict, path, title: str = "") -> pathlib.Path:
     ax.set_title((title + ": " if title else "") + "filled: fitted (straight, v < 0.3 c_R); open: not fitted",
                  fontsize=9)
     ax.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return pathlib.Path(path)
+    return _save(fig, path)
 
 
 def plot_shapes(recs: list[dict], path, label, title: str = "") -> pathlib.Path:
@@ -572,12 +580,7 @@ def plot_shapes(recs: list[dict], path, label, title: str = "") -> pathlib.Path:
         axes[1, j].grid(alpha=0.3)
     axes[0, 0].set_ylabel("y [a]")
     axes[1, 0].set_ylabel("tip velocity / c_R")
-    if title:
-        fig.suptitle(title, fontsize=9)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return pathlib.Path(path)
+    return _save(fig, path, title)
 
 
 def plot_cotterell_rice_maps(recs: list[dict], path, title: str = "") -> pathlib.Path:
@@ -607,10 +610,7 @@ def plot_cotterell_rice_maps(recs: list[dict], path, title: str = "") -> pathlib
                  "dark > 0, light < 0\nred dots: bonds broken by then, triangle: tip\n"
                  f"T: T-stress fitted {band} a ahead (stable if T < 0), cr: raw value [K]",
                  fontsize=8)
-    fig.tight_layout(rect=(0, 0, 1, 0.95))  # room for the four-line suptitle
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return pathlib.Path(path)
+    return _save(fig, path, rect=(0, 0, 1, 0.95))  # room for the four-line suptitle
 
 
 def _eta_color(eta: float):
@@ -688,12 +688,7 @@ def plot_branching(recs: list[dict], path, title: str = "") -> pathlib.Path:
     bx.legend(fontsize=7, loc="lower right", ncol=2)
     bx.set_title("o straight, X branched, v other (trapped, arrested, grips); "
                  "red ring: grips broke", fontsize=8)
-    if title:
-        fig.suptitle(title, fontsize=9)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return pathlib.Path(path)
+    return _save(fig, path, title)
 
 
 def plot_seed(recs: list[dict], path, title: str = "") -> pathlib.Path:
@@ -737,10 +732,7 @@ def plot_seed(recs: list[dict], path, title: str = "") -> pathlib.Path:
     ax.set_title((title + "\n" if title else "") + "seed cut stops at its length; grows: "
                  f"the crack runs >= {SEED_GROW_MARGIN:g} a beyond it (or to the far edge)",
                  fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return pathlib.Path(path)
+    return _save(fig, path)
 
 
 def _jsonable(o):
@@ -879,7 +871,7 @@ def _add_arguments(p: argparse.ArgumentParser) -> None:
 
 def reproduce_main(args) -> int:
     """Run ``viscocrack reproduce``; returns the exit status (0 ok, 2 bad arguments)."""
-    from .sweep import SweepError, load_sweep
+    from .sweep import SweepError, launcher_rank0, load_sweep
 
     figs = [f.strip() for f in args.figures.split(",") if f.strip()]
     bad = [f for f in figs if f not in FIGURES]
@@ -901,9 +893,8 @@ def reproduce_main(args) -> int:
     except (SweepError, FileNotFoundError) as exc:
         print(f"viscocrack reproduce: {exc}", file=sys.stderr)
         return 2
-    for var in ("PMI_RANK", "PMIX_RANK", "OMPI_COMM_WORLD_RANK"):  # ensemble: rank 0 draws
-        if os.environ.get(var, "0") not in ("", "0"):
-            return 0
+    if not launcher_rank0():  # ensemble: rank 0 draws
+        return 0
     nums = make_figures(folders, out, tag="(--quick)" if args.quick else "")
     print(f"figures and numbers.json in {out}")
     if nums.get("noise_cr", {}).get("message"):

@@ -1031,6 +1031,12 @@ def _under_mpi() -> bool:
                                          "OMPI_COMM_WORLD_SIZE", "MPI_LOCALNRANKS"))
 
 
+def launcher_rank0() -> bool:
+    """True unless mpiexec/srun started this process as a rank other than 0."""
+    return all(os.environ.get(v, "0") in ("", "0")
+               for v in ("PMI_RANK", "PMIX_RANK", "OMPI_COMM_WORLD_RANK"))
+
+
 def _wait_message(comm, source: int, tag: int):
     while not comm.iprobe(source=source, tag=tag):
         time.sleep(_POLL)
@@ -1351,8 +1357,7 @@ def sweep_main(args: argparse.Namespace) -> int:
     """Run the ``sweep`` command; returns the exit status: 0 all members finished,
     1 some failed (recorded in the table), 2 bad sweep file or setup, 128 + signal
     when interrupted."""
-    rank0 = not _under_mpi() or os.environ.get("PMI_RANK", os.environ.get(
-        "OMPI_COMM_WORLD_RANK", os.environ.get("PMIX_RANK", "0"))) == "0"
+    rank0 = launcher_rank0()
     try:
         if args.list:
             sweep = load_sweep(args.file, args.output)
