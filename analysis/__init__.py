@@ -1,29 +1,30 @@
-"""Readers and analyses of viscocrack runs: crack tips, velocities, stress, energy.
+"""Readers and analyses of viscocrack runs, and the model they compare with.
 
-Modules
--------
+Layers, from the bottom (a module imports only from layers below it):
+
+model
+    :mod:`~viscocrack.analysis.theory` (continuum constants, wave speeds, Griffith,
+    Delta, Yoffe, the dynamic crack-tip field, PMMA units),
+    :mod:`~viscocrack.analysis.stability` (integrator amplification, dt_crit),
+    :mod:`~viscocrack.analysis.dispersion` (damped lattice dispersion).
+plumbing
+    :mod:`~viscocrack.analysis.checks` (argument checks), :mod:`~viscocrack.analysis.files`
+    (atomic writes), :mod:`~viscocrack.analysis.columns` (what the crack deck writes),
+    :mod:`~viscocrack.analysis.hdf5` (results groups).
 readers
     :func:`read_events` (broken-bond events), :func:`read_thermo` (LAMMPS log
     thermo), :func:`universe` (MDAnalysis Universe of a data file + dump).
-tips
-    :func:`tip_history` (main tip s(t)), :func:`crack_tree`,
-    :func:`find_branches`, :func:`crack_path` (branches, side branches),
-    :func:`plot_crack` (the crack picture).
-velocity
-    :func:`tip_velocity` (v(t), v(s)), :func:`terminal_velocity` (with an
-    uncertainty), :func:`oscillation_amplitude`, :func:`to_c_R`, :func:`to_c_T`.
-onset
-    :func:`branch_onset` (first macroscopic branch, tip velocity before it, grips
-    failing first?), :func:`seed_growth` (does a crack grow on once its seed stops),
-    :func:`minimum_seed`.
-
-stress
-    :class:`StressField` (MDAnalysis AnalysisBase: per-atom stress with a stated
-    surface rule, elastic and total, lab and tip-frame grids, Cotterell-Rice map,
-    T-stress), :func:`analyze_fields` (a run folder's fields), :func:`run_stress`
-    (a finished run's fields, from its results.h5).
-energy
-    :func:`energy_budget`, :func:`heat_map`, :func:`temperature_rise`.
+analyses
+    :mod:`~viscocrack.analysis.tips` (tip history, crack tree, branches),
+    :mod:`~viscocrack.analysis.velocity` (v(t), v(s), terminal velocity),
+    :mod:`~viscocrack.analysis.onset` (branch onset, seed growth),
+    :mod:`~viscocrack.analysis.stress` (:class:`StressField`, an AnalysisBase),
+    :mod:`~viscocrack.analysis.tstress` (T-stress fit),
+    :mod:`~viscocrack.analysis.energy` (energy budget, :class:`GripWork`),
+    :mod:`~viscocrack.analysis.heat` (heat map, temperature rise),
+    :mod:`~viscocrack.analysis.steady` (forced steady cracks: Delta(v), consistency).
+figures
+    :mod:`~viscocrack.analysis.figures`.
 
 Each module's docstring states its rules (branch and side-branch rule,
 smoothing, steady window, uncertainty). Lattice units: K = m = a = 1.
@@ -31,48 +32,19 @@ smoothing, steady window, uncertainty). Lattice units: K = m = a = 1.
 
 from .readers import Events, read_events, read_thermo, read_thermo_runs, universe
 from .tips import (Branch, CrackPath, CrackTree, TipTrack, crack_path, crack_tree,
-                   find_branches, plot_crack, tip_history, tip_track)
-from .energy import EnergyBudget, HeatMap, energy_budget, heat_map, temperature_rise
-from .stress import StressField, analyze_fields, run_stress
+                   find_branches, tip_history, tip_track)
+from .energy import EnergyBudget, GripWork, energy_budget
+from .heat import HeatMap, heat_map, temperature_rise
+from .stress import StressField
 from .velocity import (Oscillation, TerminalVelocity, VelocityProfile, oscillation_amplitude,
                        terminal_velocity, tip_velocity, to_c_R, to_c_T)
 from .onset import BranchOnset, SeedGrowth, branch_onset, minimum_seed, seed_growth
 
 __all__ = [
-    "BranchOnset",
-    "EnergyBudget",
-    "SeedGrowth",
-    "branch_onset",
-    "minimum_seed",
-    "seed_growth",
-    "HeatMap",
-    "StressField",
-    "analyze_fields",
-    "run_stress",
-    "energy_budget",
-    "heat_map",
-    "temperature_rise",
-    "Branch",
-    "CrackPath",
-    "CrackTree",
-    "Events",
-    "Oscillation",
-    "TerminalVelocity",
-    "TipTrack",
-    "VelocityProfile",
-    "crack_path",
-    "crack_tree",
-    "find_branches",
-    "oscillation_amplitude",
-    "plot_crack",
-    "read_events",
-    "read_thermo",
-    "read_thermo_runs",
-    "terminal_velocity",
-    "tip_history",
-    "tip_track",
-    "tip_velocity",
-    "to_c_R",
-    "to_c_T",
-    "universe",
+    "Branch", "BranchOnset", "CrackPath", "CrackTree", "EnergyBudget", "Events", "GripWork",
+    "HeatMap", "Oscillation", "SeedGrowth", "StressField", "TerminalVelocity", "TipTrack",
+    "VelocityProfile", "branch_onset", "crack_path", "crack_tree", "energy_budget",
+    "find_branches", "heat_map", "minimum_seed", "oscillation_amplitude", "read_events",
+    "read_thermo", "read_thermo_runs", "seed_growth", "temperature_rise", "terminal_velocity",
+    "tip_history", "tip_track", "tip_velocity", "to_c_R", "to_c_T", "universe",
 ]

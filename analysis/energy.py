@@ -1,121 +1,64 @@
-"""Energy budget of a run, the heat (dissipation) map and the temperature rise.
+"""Energy budget of a run: where the elastic energy released by the crack went.
 
 Energy budget (:func:`energy_budget`)
 -------------------------------------
 From the thermo columns of ``inputs/in.crack.lmp`` (``thermo_modify norm no``:
-totals, not per atom)::
+totals, not per atom; :data:`viscocrack.analysis.columns.THERMO`)::
 
     KinEng    kinetic energy E_kin
     E_bond    elastic (spring) energy of the intact bonds E_el
     c_kb[1]   energy dissipated by the dashpots Q (the heat)
     c_kb[2]   energy carried away by broken bonds E_br
     c_kb[3]   number of broken bonds
-
     v_wnoise  work of the random force of fix kelvin/noise W_noise (0 without noise)
+    v_win     energy brought in with material a moving window added E_in (0 without)
+    v_wout    mechanical energy taken out with material it dropped E_out (0 without)
 
 Grip work: the deck holds the grips fixed (the grip atoms are not integrated
 and have zero velocity), so they do no work: ``W_grip = 0``. For a deck that
 moves them, pass the accumulated work (a thermo column name or an array), or
-estimate it from the dump with :func:`grip_work_from_dump`.
+estimate it from the dump with :class:`GripWork`.
 
-With ``total = E_kin + E_el + Q + E_br - W_grip - W_noise``, the books close when
-``total(t) = total(0)``. The energy *released* by time t is
+With ``total = E_kin + E_el + Q + E_br + E_out - E_in - W_grip - W_noise``, the
+books close when ``total(t) = total(0)``. The energy *released* by time t is
 
-    released(t) = E_el(0) + E_kin(0) - E_el(t) + W_grip(t) + W_noise(t)
+    released(t) = E_el(0) + E_kin(0) + E_in(t) - E_el(t) - E_out(t) + W_grip(t) + W_noise(t)
 
-(elastic energy given up, plus the initial kinetic energy and the external
-work); at balance it equals ``E_kin(t) + Q(t) + E_br(t)``, so the budget shows
-where the released energy went. The residual is
+(elastic energy given up, plus the initial kinetic energy, the energy brought in and
+the external work, less what was taken out); at balance it equals ``E_kin(t) + Q(t) +
+E_br(t)``, so the budget shows where the released energy went. The residual is
 ``(total(t) - total(0)) / max_t released(t)`` and ``residual_max`` its largest
-magnitude. (With E_kin(0) = 0, as in the deck, ``released`` is the
-``elastic(0) - elastic(t)`` of ``workflows.report.energy_books``.)
+magnitude: the one definition of the energy residual of the package (summary.json,
+results.h5 ``/energy`` and the sweep tables all read it).
 
-Heat map (:func:`heat_map`)
----------------------------
-Per-atom accumulated dashpot heat ``Q_i`` (dump column ``c_kba[1]``: each bond
-books half of its dissipated energy to each of its atoms) summed over square
-bins of ``bin_size`` (energy per bin; ``density`` = per unit area), in the lab
-frame and relative to the tip. Every atom of the frame falls in the lab grid,
-so the map integrates to ``sum_i Q_i``, which is ``c_kb[1]`` of the same step.
+Examples
+--------
+>>> import numpy as np
+>>> th = {"Time": np.array([0.0, 1.0]), "KinEng": np.array([0.0, 0.2]),
+...       "E_bond": np.array([1.0, 0.5]), "c_kb[1]": np.array([0.0, 0.25]),
+...       "c_kb[2]": np.array([0.0, 0.05])}
+>>> b = energy_budget(th)
+>>> float(b.released_max), float(b.residual_max)
+(0.5, 0.0)
 
-Temperature rise (:func:`temperature_rise`, :func:`heating_estimate`)
-----------------------------------------------------------------------
-The heat stays where it is deposited while the tip passes (see the Peclet
-number below), so the temperature rise of node i is adiabatic::
-
-    Delta T_i = Q_i / C_node
-
-* lattice units: ``C_node = 2 k_B`` (a 2D node: two kinetic and two potential
-  quadratic degrees of freedom, classical equipartition; k_B = 1 in LAMMPS
-  ``units lj``), so ``Delta T_i = Q_i / 2`` in units of ``K a^2 / k_B``, the
-  temperature of ``compute temp`` and of the paper's noise section;
-* kelvin for PMMA: ``C_node = m c_e`` with the node mass m and the specific
-  heat c_e of Table I, ``Delta T_i = (Q_i / m) / c_e``. ``Q_i / m`` is an energy
-  per mass, a velocity squared: in lattice units it converts with
-  ``(c_T,PMMA / c_T,lattice)^2``, ``c_T,lattice = sqrt(3/8) a sqrt(K/m)``. So
-
-      Delta T_i [K] = (Q_i / (K a^2)) (K a^2 / m) (c_T,PMMA / c_T,lattice)^2 / c_e
-                    = (8/3) c_T,PMMA^2 / c_e * Q_i / (K a^2)        (m = 1)
-
-  independent of the lattice spacing a and of the sheet thickness d. With the
-  corrected mapping (physics-notes 5.3: ``m = (sqrt 3/2) rho a^2 d``, ``mu d =
-  sqrt 3 K/4``) and with the paper's (``m = 3 rho a^2 d/8``, ``K = 8 c_T^2 m/(3a^2)``)
-  alike, since K a^2/m = 8 c_T^2/3 in both. Default ``c_T,PMMA = sqrt(E / (2 (1 + nu)
-  rho)) = 929 m/s`` from Table I's E, nu, rho (physics-notes 5.8; Table I's c_R =
-  989 m/s would mean c_T = 1076 m/s and 1.34 times the Delta T); c_e = 0.28
-  cal/(g K) = 1171.5 J/(kg K). The factor is 1966 K per unit of Q_i / (K a^2).
-
-The paper's heating section balances diffusion and the dissipated power at a
-tip of size a, ``kappa nabla^2 T ~ -(1/(rho c_e)) dE/dt``, i.e. a steady state.
-It needs the heat to stay near the tip for the diffusion time ``a^2 / D``
-(``D = kappa_th / (rho c_e) = 0.0140 cm^2/s``, physics-notes 5.7), but the tip
-passes a node in ``a / v``: the Peclet number ``v a / D`` (with ``a = l_ch =
-59.3 um``, the paper's node size) is ~10^4, so the steady estimate does not
-apply and the adiabatic ``Delta T_i`` is the temperature rise (an upper bound:
-diffusion later spreads it over ``sqrt(D t)``). :func:`heating_estimate` reports
-both, the steady one with the paper's dissipation scale ``K^2 u_th^2 / eta0``
-per node and unit time and with the measured per-node power.
+The heat map and the temperature rise are in :mod:`viscocrack.analysis.heat`.
 """
 
 from __future__ import annotations
 
 import math
-import pathlib
 from dataclasses import dataclass
 
 import numpy as np
+from MDAnalysis.analysis.base import AnalysisBase
 
-from viscocrack.workflows import theory
-
+from .columns import THERMO
 from .readers import read_thermo
-from .files import atomic_savefig as _savefig
 
-__all__ = [
-    "EnergyBudget",
-    "HeatMap",
-    "PMMA_C_T",
-    "energy_budget",
-    "grip_work_from_dump",
-    "heat_h5_group",
-    "heat_map",
-    "heating_estimate",
-    "plot_energy_budget",
-    "plot_heat_map",
-    "temperature_rise",
-]
+__all__ = ["EnergyBudget", "GripWork", "energy_budget"]
 
-#: PMMA transverse speed from Table I's E, nu, rho: sqrt(E / (2 (1 + nu) rho)) [m/s].
-PMMA_C_T = math.sqrt(theory.PMMA_TABLE_I["E"] / (2 * (1 + theory.PMMA_TABLE_I["nu"])
-                                                 * theory.PMMA_TABLE_I["rho"]))
-THERMO = {"time": "Time", "step": "Step", "kinetic": "KinEng", "elastic": "E_bond",
-          "dissipated": "c_kb[1]", "broken": "c_kb[2]", "n_broken": "c_kb[3]",
-          "noise_work": "v_wnoise"}
-HEAT_COLUMN = "c_kba[1]"
-
-
-# ---------------------------------------------------------------------------
-# budget
-# ---------------------------------------------------------------------------
+# terms that enter the books with a sign, and may be absent from an older log
+_OPTIONAL = ("noise_work", "window_in", "window_out")
 
 
 @dataclass(frozen=True, eq=False)
@@ -126,11 +69,15 @@ class EnergyBudget:
     ----------
     time, step : numpy.ndarray
     kinetic, elastic, dissipated, broken, grip_work, noise_work : numpy.ndarray
+    window_in, window_out : numpy.ndarray
+        Energy brought in / taken out by a moving window (zeros without one).
     n_broken : numpy.ndarray
     total : numpy.ndarray
-        kinetic + elastic + dissipated + broken - grip_work - noise_work.
+        kinetic + elastic + dissipated + broken + window_out - window_in - grip_work
+        - noise_work.
     released : numpy.ndarray
-        elastic(0) + kinetic(0) - elastic + grip_work + noise_work.
+        elastic(0) + kinetic(0) + window_in - elastic - window_out + grip_work
+        + noise_work.
     residual : numpy.ndarray
         (total - total(0)) / max(released), dimensionless.
     residual_max : float
@@ -149,6 +96,8 @@ class EnergyBudget:
     n_broken: np.ndarray
     grip_work: np.ndarray
     noise_work: np.ndarray
+    window_in: np.ndarray
+    window_out: np.ndarray
     total: np.ndarray
     released: np.ndarray
     residual: np.ndarray
@@ -169,13 +118,14 @@ class EnergyBudget:
         """The arrays of the /energy group (docs/results_schema.md)."""
         g = {k: np.asarray(getattr(self, k)) for k in (
             "time", "step", "kinetic", "elastic", "dissipated", "broken", "n_broken",
-            "grip_work", "noise_work", "total", "released")}
+            "grip_work", "noise_work", "window_in", "window_out", "total", "released")}
         g["relative_residual"] = np.asarray(self.residual)
         g["attrs"] = {"residual": self.residual_max, "released_max": self.released_max,
                       "grips": self.grips,
-                      "balance": "kinetic + elastic + dissipated + broken - grip_work "
-                                 "- noise_work = const",
-                      "released": "elastic(0) + kinetic(0) - elastic + grip_work + noise_work"}
+                      "balance": "kinetic + elastic + dissipated + broken + window_out "
+                                 "- window_in - grip_work - noise_work = const",
+                      "released": "elastic(0) + kinetic(0) + window_in - elastic - window_out "
+                                  "+ grip_work + noise_work"}
         return g
 
 
@@ -187,8 +137,8 @@ def energy_budget(thermo, *, grip_work=None, dt: float | None = None) -> EnergyB
     thermo : dict or path
         :func:`~viscocrack.analysis.readers.read_thermo` output, or the log file.
         Needs ``KinEng``, ``E_bond``, ``c_kb[1]``, ``c_kb[2]`` and ``Time`` (or
-        ``Step`` and ``dt``); ``c_kb[3]`` and ``v_wnoise`` (work of the noise
-        force, 0 if absent) are optional. A row repeated at the
+        ``Step`` and ``dt``); ``c_kb[3]``, ``v_wnoise`` (work of the noise
+        force), ``v_win`` and ``v_wout`` (moving window) are optional (0 if absent). A row repeated at the
         meeting step of two ``run`` commands is kept once.
     grip_work : None, str or array_like
         None: fixed grips, no work. A thermo column name holding the
@@ -253,9 +203,9 @@ def energy_budget(thermo, *, grip_work=None, dt: float | None = None) -> EnergyB
         grips = "moving: work given"
     ke, pe, q, br = col["kinetic"], col["elastic"], col["dissipated"], col["broken"]
     nb = col.get("n_broken", np.full(len(time), np.nan))
-    noise = col.get("noise_work", np.zeros(len(time)))
-    total = ke + pe + q + br - work - noise
-    released = pe[0] + ke[0] - pe + work + noise
+    noise, w_in, w_out = (col.get(k, np.zeros(len(time))) for k in _OPTIONAL)
+    total = ke + pe + q + br + w_out - w_in - work - noise
+    released = pe[0] + ke[0] + w_in - pe - w_out + work + noise
     rmax = float(np.max(released))
     if rmax > 0:
         residual = (total - total[0]) / rmax
@@ -264,14 +214,14 @@ def energy_budget(thermo, *, grip_work=None, dt: float | None = None) -> EnergyB
         residual = np.full(len(time), np.nan)
         resid_max = math.nan
     return EnergyBudget(time=time, step=step, kinetic=ke, elastic=pe, dissipated=q, broken=br,
-                        n_broken=nb, grip_work=work, noise_work=noise, total=total,
+                        n_broken=nb, grip_work=work, noise_work=noise, window_in=w_in,
+                        window_out=w_out, total=total,
                         released=released,
                         residual=residual, residual_max=resid_max, released_max=rmax,
                         grips=grips)
 
 
-def grip_work_from_dump(universe, *, events=None, grip_types=(2, 3), K: float = 1.0,
-                        r0: float = 1.0, eta0: float = 0.0, tol: float = 1e-9):
+class GripWork(AnalysisBase):
     """Work done by the grips, estimated from the dumped frames.
 
     ``W(t_k) = sum_{l<k} (F_l + F_{l+1})/2 . (x_{l+1} - x_l)`` over the grip
@@ -294,437 +244,73 @@ def grip_work_from_dump(universe, *, events=None, grip_types=(2, 3), K: float = 
         Grips that move less than this (length units) over the run are fixed:
         the work is exactly 0.
 
-    Returns
-    -------
-    time, work : numpy.ndarray
-        Frame times and accumulated grip work (energy units).
-    moved : bool
+    Attributes
+    ----------
+    results.time, results.work : numpy.ndarray
+        Frame times and accumulated grip work (energy units), after :meth:`run`.
+    results.moved : bool
         Whether the grips moved (else work is identically 0).
     """
-    u = universe
-    try:
-        types = np.asarray(u.atoms.types, dtype=np.int64)
-    except (TypeError, ValueError):
-        raise ValueError("grip_work_from_dump: atom types are not integers") from None
-    grip = np.isin(types, grip_types)
-    if not grip.any():
-        raise ValueError(f"grip_work_from_dump: no atoms of types {grip_types}")
-    bonds = np.asarray(u.bonds.indices, dtype=np.int64)
-    brk = np.full(len(bonds), np.iinfo(np.int64).max)
-    if events is not None and len(events):
-        ids = np.asarray(u.atoms.ids, dtype=np.int64)
-        idx = {int(k): i for i, k in enumerate(ids)}
-        key = {(int(p), int(q)): b for b, (p, q) in enumerate(np.sort(bonds, axis=1))}
-        for s, i1, i2 in zip(events.step, events.id1, events.id2):
-            p, q = idx.get(int(i1)), idx.get(int(i2))
-            if p is None or q is None:
-                continue
-            b = key.get((min(p, q), max(p, q)))
-            if b is not None:
-                brk[b] = min(brk[b], s)
-    times, pos, force = [], [], []
-    for ts in u.trajectory:
+
+    def __init__(self, universe, *, events=None, grip_types=(2, 3), K: float = 1.0,
+                 r0: float = 1.0, eta0: float = 0.0, tol: float = 1e-9, **kwargs):
+        super().__init__(universe.trajectory, **kwargs)
+        self._u = universe
+        try:
+            types = np.asarray(universe.atoms.types, dtype=np.int64)
+        except (TypeError, ValueError):
+            raise ValueError("GripWork: atom types are not integers") from None
+        self._grip = np.isin(types, grip_types)
+        if not self._grip.any():
+            raise ValueError(f"GripWork: no atoms of types {grip_types}")
+        self._events, self._K, self._r0, self._eta0, self._tol = events, K, r0, eta0, tol
+
+    def _prepare(self):
+        u = self._u
+        self._bonds = np.asarray(u.bonds.indices, dtype=np.int64)
+        brk = np.full(len(self._bonds), np.iinfo(np.int64).max)
+        ev = self._events
+        if ev is not None and len(ev):
+            ids = np.asarray(u.atoms.ids, dtype=np.int64)
+            idx = {int(k): i for i, k in enumerate(ids)}
+            key = {(int(p), int(q)): b for b, (p, q) in enumerate(np.sort(self._bonds, axis=1))}
+            for s, i1, i2 in zip(ev.step, ev.id1, ev.id2):
+                p, q = idx.get(int(i1)), idx.get(int(i2))
+                if p is None or q is None:
+                    continue
+                b = key.get((min(p, q), max(p, q)))
+                if b is not None:
+                    brk[b] = min(brk[b], s)
+        self._broken_at = brk
+        self._times, self._pos, self._force = [], [], []
+
+    def _single_frame(self):
+        ts = self._ts
         x = np.asarray(ts.positions[:, :2], float)
         v = np.asarray(ts.velocities[:, :2], float) if ts.has_velocities else np.zeros_like(x)
         step = ts.data.get("step", None)
-        intact = brk > (int(step) if step is not None else -1)
-        bi, bj = bonds[intact, 0], bonds[intact, 1]
+        intact = self._broken_at > (int(step) if step is not None else -1)
+        bi, bj = self._bonds[intact, 0], self._bonds[intact, 1]
         d = x[bi] - x[bj]
         r = np.hypot(d[:, 0], d[:, 1])
         n = d / r[:, None]
-        f = K * (r - r0) + eta0 * np.einsum("ij,ij->i", n, v[bi] - v[bj])
+        f = self._K * (r - self._r0) + self._eta0 * np.einsum("ij,ij->i", n, v[bi] - v[bj])
         F = np.zeros_like(x)               # bond forces on the atoms
         np.add.at(F, bi, -f[:, None] * n)
         np.add.at(F, bj, f[:, None] * n)
-        times.append(float(ts.time))
-        pos.append(x[grip])
-        force.append(-F[grip])             # force of the grips on the system
-    pos = np.array(pos)
-    force = np.array(force)
-    moved = bool(np.max(np.abs(pos - pos[0])) > tol) if len(pos) else False
-    work = np.zeros(len(times))
-    if moved:
-        # the grip moves its atoms against the bonds: work on the system is
-        # -F_bonds . dx = force . dx
-        inc = np.einsum("kij,kij->k", 0.5 * (force[1:] + force[:-1]), pos[1:] - pos[:-1])
-        work[1:] = np.cumsum(inc)
-    return np.array(times), work, moved
+        self._times.append(float(ts.time))
+        self._pos.append(x[self._grip])
+        self._force.append(-F[self._grip])  # force of the grips on the system
 
-
-# ---------------------------------------------------------------------------
-# heat map and temperature
-# ---------------------------------------------------------------------------
-
-
-@dataclass(frozen=True, eq=False)
-class HeatMap:
-    """Accumulated dashpot heat on a grid (see :func:`heat_map`).
-
-    Attributes
-    ----------
-    time : float
-    step : int
-    x_edges, y_edges : numpy.ndarray
-        Lab grid (length units).
-    heat : numpy.ndarray (ny, nx)
-        Heat per bin (energy units).
-    count : numpy.ndarray (ny, nx)
-        Atoms per bin.
-    density : numpy.ndarray (ny, nx)
-        Heat per unit area (energy/length^2).
-    delta_T_lattice, delta_T_K : numpy.ndarray (ny, nx)
-        Adiabatic temperature rise of the bin's nodes (mean heat per node /
-        C_node): lattice units (K a^2 / k_B) and kelvin for PMMA (NaN in empty bins).
-    total : float
-        sum_i Q_i over all atoms (energy units).
-    mapped : float
-        Sum of ``heat`` (equals ``total``: every atom is in the grid).
-    tip : numpy.ndarray (2,) or None
-    tip_x_edges, tip_y_edges, tip_heat, tip_count : arrays or None
-        The same relative to the tip (only atoms inside the window).
-    per_atom : numpy.ndarray (N,)
-        Q_i.
-    positions : numpy.ndarray (N, 2)
-    """
-
-    time: float
-    step: int
-    x_edges: np.ndarray
-    y_edges: np.ndarray
-    heat: np.ndarray
-    count: np.ndarray
-    density: np.ndarray
-    delta_T_lattice: np.ndarray
-    delta_T_K: np.ndarray
-    total: float
-    mapped: float
-    tip: np.ndarray | None
-    tip_x_edges: np.ndarray | None
-    tip_y_edges: np.ndarray | None
-    tip_heat: np.ndarray | None
-    tip_count: np.ndarray | None
-    per_atom: np.ndarray
-    positions: np.ndarray
-
-
-def temperature_rise(heat, *, m: float = 1.0, K: float = 1.0, a: float = 1.0,
-                     c_T: float = PMMA_C_T, c_e: float = theory.PMMA_TABLE_I["c_e"]):
-    """Adiabatic temperature rise of nodes that absorbed ``heat`` (module docstring).
-
-    Parameters
-    ----------
-    heat : array_like
-        Heat per node (energy units of the run, K a^2 in lattice units).
-    m, K, a : float
-        Node mass, spring constant, lattice spacing of the run.
-    c_T : float
-        Transverse speed of the material [m/s] (default PMMA, 929 m/s).
-    c_e : float
-        Specific heat [J/(kg K)] (default PMMA, 1171.5).
-
-    Returns
-    -------
-    delta_T_lattice, delta_T_K : numpy.ndarray
-        ``heat / 2`` (units K a^2 / k_B) and ``(heat/m) (c_T / c_T,lattice)^2 / c_e``
-        [kelvin].
-    """
-    q = np.asarray(heat, float)
-    ct_lat = float(theory.wave_speed_T(K=K, m=m, a=a))
-    return q / 2.0, (q / m) * (c_T / ct_lat) ** 2 / c_e
-
-
-def _frame(u, frame):
-    n = u.trajectory.n_frames
-    f = int(frame)
-    if not -n <= f < n:
-        raise ValueError(f"frame = {frame} is out of range: the dump has {n} frames")
-    return u.trajectory[f % n]
-
-
-def _edges(lo, hi, h):
-    k = max(1, int(math.ceil((hi - lo) / h)))
-    return lo + h * np.arange(k + 1)
-
-
-def heat_map(universe, frame: int = -1, *, bin_size: float = 1.0, tip=None,
-             tip_window=((-15.0, 15.0), (-40.0, 10.0)), column: str = HEAT_COLUMN,
-             m: float = 1.0, K: float = 1.0, a: float = 1.0) -> HeatMap:
-    """The accumulated dashpot heat of one dump frame on a grid.
-
-    Parameters
-    ----------
-    universe : MDAnalysis.Universe
-        From ``readers.universe(data, dump, additional_columns=[..., "c_kba[1]"])``.
-    frame : int
-        Dump frame index (default the last).
-    bin_size : float
-        Bin edge (units of a).
-    tip : (float, float), optional
-        Tip point of that frame; adds the tip-frame map over ``tip_window``
-        (``((x_min, x_max), (y_min, y_max))`` relative to the tip, units of a).
-    column : str
-        The per-atom heat column.
-    m, K, a : float
-        Of the run, for the temperature rise.
-
-    Returns
-    -------
-    HeatMap
-    """
-    ts = _frame(universe, frame)
-    if column not in ts.data:
-        raise ValueError(f"heat_map: the dump has no per-atom column {column!r} (dump "
-                         "c_kba[1] of compute kelvin/break/atom; read it with "
-                         "readers.universe(..., additional_columns=True))")
-    h = float(bin_size) * a
-    if not h > 0:
-        raise ValueError(f"bin_size = {bin_size!r} is out of range: need bin_size > 0")
-    x = np.asarray(ts.positions[:, :2], float)
-    q = np.asarray(ts.data[column], float)
-    lo, hi = x.min(axis=0) - h, x.max(axis=0) + h
-    xe, ye = _edges(lo[0], hi[0], h), _edges(lo[1], hi[1], h)
-    heat, _, _ = np.histogram2d(x[:, 0], x[:, 1], bins=[xe, ye], weights=q)
-    cnt, _, _ = np.histogram2d(x[:, 0], x[:, 1], bins=[xe, ye])
-    heat, cnt = heat.T, cnt.T.astype(np.int64)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        per_node = np.where(cnt > 0, heat / cnt, np.nan)
-    dT_lat, dT_K = temperature_rise(per_node, m=m, K=K, a=a)
-    tip_arr = txe = tye = th = tc = None
-    if tip is not None:
-        tip_arr = np.asarray(tip, float).reshape(2)
-        (wx0, wx1), (wy0, wy1) = tip_window
-        txe, tye = _edges(wx0 * a, wx1 * a, h), _edges(wy0 * a, wy1 * a, h)
-        rel = x - tip_arr
-        th, _, _ = np.histogram2d(rel[:, 0], rel[:, 1], bins=[txe, tye], weights=q)
-        tc, _, _ = np.histogram2d(rel[:, 0], rel[:, 1], bins=[txe, tye])
-        th, tc = th.T, tc.T.astype(np.int64)
-    step = ts.data.get("step", -1)
-    return HeatMap(time=float(ts.time), step=int(step), x_edges=xe, y_edges=ye, heat=heat,
-                   count=cnt, density=heat / h**2, delta_T_lattice=dT_lat, delta_T_K=dT_K,
-                   total=float(q.sum()), mapped=float(heat.sum()), tip=tip_arr,
-                   tip_x_edges=txe, tip_y_edges=tye, tip_heat=th, tip_count=tc,
-                   per_atom=q, positions=x)
-
-
-def heating_estimate(universe, *, events=None, frame: int = -1, eta0: float = 1.0,
-                     u_th: float = 0.1, K: float = 1.0, m: float = 1.0, a: float = 1.0,
-                     c_T: float = PMMA_C_T, c_e: float = theory.PMMA_TABLE_I["c_e"],
-                     kappa: float = theory.PMMA_TABLE_I["kappa"],
-                     rho: float = theory.PMMA_TABLE_I["rho"], a_phys: float | None = None,
-                     speed: float | None = None) -> dict:
-    """Temperature rise at the crack from the per-atom heat (module docstring).
-
-    Parameters
-    ----------
-    universe : MDAnalysis.Universe
-    events : Events, optional
-        Broken bonds: the atoms that lost a bond (broken by the frame's time)
-        are the crack-face atoms; the crack length (for the heat per unit
-        length) and the tip speed (for the Peclet number) come from them.
-    frame : int
-        Dump frame (default the last).
-    eta0, u_th, K, m, a : float
-        Of the run (lattice units).
-    c_T, c_e, kappa, rho : float
-        Material: transverse speed [m/s], specific heat [J/(kg K)], thermal
-        conductivity [W/(m K)], density [kg/m^3] (default PMMA, Table I).
-    a_phys : float, optional
-        Node size [m] for the steady (diffusive) estimate and the Peclet number;
-        default l_ch = 59.3 um (Table I).
-    speed : float, optional
-        Crack speed (lattice units) for the Peclet number; default: mean speed
-        of the main tip from the events.
-
-    Returns
-    -------
-    dict
-        ``delta_T_max_lattice``, ``delta_T_max_K``: largest adiabatic rise of one
-        node; ``delta_T_faces_mean_lattice``, ``delta_T_faces_mean_K``: mean over
-        the crack-face atoms; ``heat_per_length``: heat per unit crack length
-        (energy/length) and ``heat_per_length_over_gamma`` (against Gamma = K
-        u_th^2 / a); ``K_per_unit_heat``: kelvin per unit Q_i/(K a^2);
-        ``peclet``: v a_phys / D; ``diffusion_time_s``, ``passage_time_s``: a_phys^2 / D
-        and a_phys / v; ``steady_delta_T_K_paper_scale`` and
-        ``steady_delta_T_K_measured_power``: the paper's steady balance
-        ``Delta T = P / ((sqrt 3/2) kappa d)`` with P = K^2 u_th^2 / eta0 and with the
-        largest measured per-node power between the last two frames.
-    """
-    ts = _frame(universe, frame)
-    f_idx = ts.frame
-    if HEAT_COLUMN not in ts.data:
-        raise ValueError(f"heating_estimate: the dump has no column {HEAT_COLUMN!r}")
-    q = np.asarray(ts.data[HEAT_COLUMN], float)
-    t_now = float(ts.time)
-    dT_lat, dT_K = temperature_rise(q, m=m, K=K, a=a, c_T=c_T, c_e=c_e)
-    per_unit = float(temperature_rise(1.0, m=m, K=K, a=a, c_T=c_T, c_e=c_e)[1])
-    out = {"delta_T_max_lattice": float(dT_lat.max()), "delta_T_max_K": float(dT_K.max()),
-           "K_per_unit_heat": per_unit, "c_T_material": c_T, "c_e_material": c_e,
-           "frame_time": t_now}
-    # power per node between the last two frames (a lower bound of the peak power)
-    p_meas = math.nan
-    if f_idx > 0:
-        q_now = q.copy()
-        ts_prev = universe.trajectory[f_idx - 1]
-        dq = q_now - np.asarray(ts_prev.data[HEAT_COLUMN], float)
-        dtime = t_now - float(ts_prev.time)
-        if dtime > 0:
-            p_meas = float(dq.max() / dtime)
-        universe.trajectory[f_idx]
-    faces = np.zeros(len(q), bool)
-    crack_len = math.nan
-    v = speed
-    if events is not None and len(events):
-        done = events.time <= t_now + 1e-9 * max(1.0, t_now)
-        if done.any():
-            ids = np.asarray(universe.atoms.ids, dtype=np.int64)
-            faces = np.isin(ids, np.r_[events.id1[done], events.id2[done]])
-            from .tips import tip_history
-
-            tt, ss = tip_history(events.subset(done))
-            crack_len = float(ss[-1] - ss[0]) if len(ss) else math.nan
-            if v is None and len(tt) > 1 and tt[-1] > tt[0]:
-                # the running part: from the first tip advance beyond 5 a to the end
-                k0 = int(np.searchsorted(ss, ss[0] + 5 * a))
-                k0 = min(k0, len(tt) - 2)
-                v = float((ss[-1] - ss[k0]) / (tt[-1] - tt[k0])) if tt[-1] > tt[k0] else math.nan
-    out["n_face_atoms"] = int(faces.sum())
-    out["delta_T_faces_mean_lattice"] = float(dT_lat[faces].mean()) if faces.any() else math.nan
-    out["delta_T_faces_mean_K"] = float(dT_K[faces].mean()) if faces.any() else math.nan
-    gamma = theory.fracture_energy(u_th, K=K, a=a)
-    out["heat_total"] = float(q.sum())
-    out["crack_length"] = crack_len
-    out["heat_per_length"] = float(q.sum() / crack_len) if crack_len and crack_len > 0 else math.nan
-    out["heat_per_length_over_gamma"] = out["heat_per_length"] / gamma
-    # diffusion against the passage of the tip (physical units)
-    a_m = theory.characteristic_length() if a_phys is None else float(a_phys)
-    D = kappa / (rho * c_e)
-    ct_lat = float(theory.wave_speed_T(K=K, m=m, a=a))
-    v_phys = (v if v is not None and np.isfinite(v) else math.nan) / ct_lat * c_T
-    out["a_phys_m"] = a_m
-    out["thermal_diffusivity_m2_s"] = D
-    out["crack_speed_m_s"] = v_phys
-    out["peclet"] = v_phys * a_m / D
-    out["diffusion_time_s"] = a_m**2 / D
-    out["passage_time_s"] = a_m / v_phys
-    # steady balance of the paper: Delta T = P / ((sqrt3/2) kappa d), P in W;
-    # P = P_lat (K a^2)/tau with K a^2 = (4/sqrt3) rho c_T^2 d a^2 and tau = ct_lat a / c_T
-    tau = ct_lat * a_m / (c_T * a)
-
-    def steady(p_lat):
-        return p_lat * (8.0 / 3.0) * rho * c_T**2 * a_m**2 / (tau * kappa)
-
-    p_paper = K**2 * u_th**2 / eta0 if eta0 > 0 else math.inf
-    out["power_paper_scale_lattice"] = p_paper
-    out["power_measured_lattice"] = p_meas
-    out["steady_delta_T_K_paper_scale"] = steady(p_paper)
-    out["steady_delta_T_K_measured_power"] = steady(p_meas)
-    return out
-
-
-def heat_h5_group(hm: HeatMap, heating: dict | None = None, tip_map: HeatMap | None = None) -> dict:
-    """The arrays of the /heat group (docs/results_schema.md)."""
-    g = {"x_edges": hm.x_edges, "y_edges": hm.y_edges, "heat": hm.heat, "count": hm.count,
-         "delta_T_lattice": hm.delta_T_lattice, "delta_T_K": hm.delta_T_K,
-         "per_atom": hm.per_atom}
-    src = tip_map if tip_map is not None else hm
-    if src.tip is not None:
-        g.update(tip=src.tip, tip_x_edges=src.tip_x_edges, tip_y_edges=src.tip_y_edges,
-                 tip_heat=src.tip_heat, tip_count=src.tip_count)
-    attrs = {"time": hm.time, "step": hm.step, "total": hm.total, "mapped": hm.mapped,
-             "tip_map_time": src.time,
-             "delta_T_formula": "Delta T = Q_i / C_node; lattice C_node = 2 k_B; PMMA "
-                                "Delta T[K] = (8/3) c_T^2 / c_e * Q_i/(K a^2)"}
-    for k, v in (heating or {}).items():
-        attrs[k] = v
-    g["attrs"] = attrs
-    return g
-
-
-# ---------------------------------------------------------------------------
-# figures
-# ---------------------------------------------------------------------------
-
-
-
-
-def plot_energy_budget(budget: EnergyBudget, path=None):
-    """Where the released energy went, over time, and the balance residual.
-
-    Upper panel: released energy, kinetic, dissipated, broken and grip work
-    (energy units); lower panel: the relative residual. Writes a PNG to
-    ``path`` (atomically) or returns the figure.
-    """
-    import matplotlib
-
-    if path is not None:
-        matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    b = budget
-    fig, (ax, ax2) = plt.subplots(2, 1, figsize=(6, 5), sharex=True,
-                                  gridspec_kw={"height_ratios": [3, 1]})
-    ax.plot(b.time, b.released, "k", lw=1.5, label="released (elastic given up + work)")
-    ax.stackplot(b.time, b.kinetic, b.dissipated, b.broken,
-                 labels=["kinetic", "dissipated (heat)", "carried by broken bonds"],
-                 colors=["C0", "C3", "C2"], alpha=0.6)
-    if np.any(b.grip_work != 0):
-        ax.plot(b.time, b.grip_work, "C4--", label="grip work")
-    if np.any(b.noise_work != 0):
-        ax.plot(b.time, b.noise_work, "C5:", label="work of the noise force")
-    ax.set_ylabel("energy [K a^2]")
-    ax.legend(fontsize=7, loc="upper left")
-    ax.set_title(f"energy budget; grips {b.grips.split(':')[0]}", fontsize=9)
-    ax2.plot(b.time, b.residual, "k", lw=0.8)
-    ax2.axhline(0, color="0.6", lw=0.5)
-    ax2.set_ylabel("residual")
-    ax2.set_xlabel("time [sqrt(m/K)]")
-    ax2.set_title(f"max |residual| = {b.residual_max:.2e} of the released energy", fontsize=8)
-    fig.tight_layout()
-    if path is None:
-        return fig
-    _savefig(fig, path)
-    plt.close(fig)
-    return pathlib.Path(path)
-
-
-def plot_heat_map(hm: HeatMap, path=None):
-    """The heat map: adiabatic temperature rise (PMMA, K) per bin, lab frame, and
-    the heat in the tip frame if it was computed. PNG to ``path`` or the figure."""
-    import matplotlib
-
-    if path is not None:
-        matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    from matplotlib.colors import LogNorm
-
-    has_tip = hm.tip_heat is not None
-    aspect = (hm.y_edges[-1] - hm.y_edges[0]) / (hm.x_edges[-1] - hm.x_edges[0])
-    fig, axes = plt.subplots(1, 2 if has_tip else 1, figsize=(7 if has_tip else 3.8,
-                                                               min(10, 1.5 + 3.0 * aspect)))
-    axes = np.atleast_1d(axes)
-    dT = np.where(hm.delta_T_K > 0, hm.delta_T_K, np.nan)
-    fin = dT[np.isfinite(dT)]
-    norm = LogNorm(vmin=max(fin.max() * 1e-4, fin.min()), vmax=fin.max()) if fin.size else None
-    im = axes[0].pcolormesh(hm.x_edges, hm.y_edges, dT, cmap="inferno", norm=norm)
-    fig.colorbar(im, ax=axes[0], shrink=0.7, label="adiabatic Delta T, PMMA [K]")
-    axes[0].set_aspect("equal")
-    axes[0].set_xlabel("x / a")
-    axes[0].set_ylabel("y / a")
-    axes[0].set_title(f"heat {hm.total:.3g} K a^2 at t = {hm.time:.0f}", fontsize=8)
-    if has_tip:
-        th = np.where(hm.tip_heat > 0, hm.tip_heat, np.nan)
-        f2 = th[np.isfinite(th)]
-        n2 = LogNorm(vmin=max(f2.max() * 1e-4, f2.min()), vmax=f2.max()) if f2.size else None
-        im2 = axes[1].pcolormesh(hm.tip_x_edges, hm.tip_y_edges, th, cmap="inferno", norm=n2)
-        fig.colorbar(im2, ax=axes[1], shrink=0.7, label="heat per bin [K a^2]")
-        axes[1].plot(0, 0, "c^", mfc="none")
-        axes[1].set_aspect("equal")
-        axes[1].set_xlabel("x - x_tip / a")
-        axes[1].set_ylabel("y - y_tip / a")
-        axes[1].set_title("tip frame", fontsize=8)
-    fig.tight_layout()
-    if path is None:
-        return fig
-    _savefig(fig, path)
-    plt.close(fig)
-    return pathlib.Path(path)
+    def _conclude(self):
+        pos, force = np.array(self._pos), np.array(self._force)
+        moved = bool(np.max(np.abs(pos - pos[0])) > self._tol) if len(pos) else False
+        work = np.zeros(len(self._times))
+        if moved:
+            # the grip moves its atoms against the bonds: work on the system is
+            # -F_bonds . dx = force . dx
+            inc = np.einsum("kij,kij->k", 0.5 * (force[1:] + force[:-1]), pos[1:] - pos[:-1])
+            work[1:] = np.cumsum(inc)
+        self.results.time = np.array(self._times)
+        self.results.work = work
+        self.results.moved = moved

@@ -49,10 +49,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .checks import nonneg as _nonneg
+from .checks import positive as _positive
 from .readers import Events
+from .readers import check_events as _check_events
 from .tips import crack_path, tip_history
 from .velocity import advance_samples
-from ._checks import check_events as _check_events, nonneg as _nonneg, positive as _positive
 
 __all__ = ["BranchOnset", "SeedGrowth", "SEED_OUTCOMES", "branch_onset", "minimum_seed",
            "seed_growth"]

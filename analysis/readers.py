@@ -25,6 +25,7 @@ import numpy as np
 __all__ = [
     "EVENT_COLUMNS",
     "Events",
+    "check_events",
     "read_events",
     "read_thermo",
     "read_thermo_runs",
@@ -125,6 +126,13 @@ class Events:
     def empty(cls, source: str | None = None) -> Events:
         """No events."""
         return cls(*([()] * len(EVENT_COLUMNS)), source=source)
+
+
+def check_events(events) -> Events:
+    """``events``, or TypeError unless it is an :class:`Events`."""
+    if not isinstance(events, Events):
+        raise TypeError(f"need an Events (from read_events), got {type(events).__name__}")
+    return events
 
 
 _INT_RE = re.compile(r"[+-]?\d+\Z")

@@ -71,42 +71,9 @@ a/4 and 13 % from the last broken bond (tests/test_analysis_stress.py).
 
 Cotterell-Rice quantity and T-stress
 ------------------------------------
-With the crack along y, ``sigma_par = sigma_yy`` and ``sigma_perp = sigma_xx``;
-``cr = sigma_par - sigma_perp`` is mapped on the grids (its sign is the lower
-panels of the paper's noise figure). Ahead of a tip moving at v the steady
-singular field alone gives ``sigma_par / sigma_perp = R(v) > 1``
-(:func:`viscocrack.workflows.theory.dynamic_crack_line_ratio`), so a raw sign
-map reads "unstable" near any fast tip. The T-stress is therefore fitted
-(:func:`fit_t_stress`) on the crack-line atoms ahead of the tip (``|x - x_tip|
-<= line_halfwidth``, ``r_band[0] <= y - y_tip <= r_band[1]``, default 3 a to 10 a):
-
-1. ``K`` from the least-squares fit ``sigma_perp_i = K Sigma_22(theta_i, v) /
-   sqrt(2 pi rho_i) + B sqrt(rho_i)`` (the singular term and the next term of
-   the crack-line expansion), with ``(rho_i, theta_i)`` the atom's polar
-   coordinates about the tip and ``Sigma`` Freund's steady mode-I angular
-   functions at the measured tip speed (:func:`~viscocrack.workflows.theory.mode_I_angular_stress`;
-   on the crack line ``Sigma_11 = R(v)``, ``Sigma_22 = 1``). The ``B`` term matters:
-   a strip of width 42 a is far from K-dominated at 10 a, and a one-term fit
-   returns a K 45 % too large; with it, a static crack in the clamped W = 50
-   strip gives the K of its energy release rate to 0.1 %;
-2. the non-singular rest ``res_i = cr_i - K (Sigma_11 - Sigma_22)(theta_i, v) /
-   sqrt(2 pi rho_i)`` (the Cotterell-Rice quantity minus the dynamic singular
-   field's excess) is fitted with ``T + c rho_i``: **T** (``t_stress``) is its
-   r^0 coefficient, the T-stress. (For a static crack the odd terms of the
-   Williams expansion are equal in sigma_par and sigma_perp on the crack line,
-   so ``cr = T + c r + O(r^2)`` there.)
-
-Also reported: ``t_mean``, the mean of ``res`` over the band (the non-singular
-part at the band's mean distance, no extrapolation), ``t_free``, the intercept
-of a free fit ``cr = T + A / sqrt(r)``, and ``cr_at_r_star``, the raw mean of
-``cr`` over the crack-line atoms with ``|r - r_star| <= a/2`` (default
-``r_star`` = 5 a), without any subtraction.
-By default these use the **elastic** stress (the stress of the displacement
-field, as the paper computes its maps); the same numbers from the total
-stress are reported too. Sanity check: far ahead of the crack in a clamped
-strip the state is uniaxial strain, ``cr = -2 mu eps = -(sqrt(3)/2) K eps``
-(to first order; :func:`affine_stress` gives the finite-strain value).
-
+``cr = sigma_par - sigma_perp`` (crack along y: sigma_yy - sigma_xx) is mapped on the
+grids; the T-stress is fitted per frame on the crack-line atoms ahead of the tip
+(:mod:`viscocrack.analysis.tstress`, which explains why a raw sign map is not enough).
 The tip speed v at a frame is the smoothed speed of
 :func:`~viscocrack.analysis.velocity.tip_velocity` (10 a window) at the frame time,
 or a value given by the user.
@@ -114,50 +81,27 @@ or a value given by the user.
 
 from __future__ import annotations
 
-import json
 import math
-import pathlib
 import warnings
-from dataclasses import dataclass
 
 import numpy as np
 from MDAnalysis.analysis.base import AnalysisBase
 
-from viscocrack.workflows import theory
-
-from .readers import Events, read_events, read_thermo, universe
-from .files import atomic_savefig as _atomic_savefig
+from . import theory
+from .checks import positive as _positive
+from .columns import DUMP_COLUMNS
+from .columns import STRESS_DASHPOT as _DASHPOT
+from .columns import STRESS_TOTAL as _TOTAL
+from .readers import Events
 from .tips import TipTrack, tip_track
+from .tstress import TStressFit, fit_t_stress
+from .velocity import tip_velocity
 
-__all__ = [
-    "DUMP_COLUMNS",
-    "StressField",
-    "TStressFit",
-    "affine_stress",
-    "analyze_fields",
-    "crack_line",
-    "fit_t_stress",
-    "plot_cotterell_rice",
-    "plot_stress_maps",
-    "read_h5_group",
-    "run_stress",
-    "write_h5_groups",
-]
+__all__ = ["StressField", "affine_stress", "crack_line", "frame_index"]
 
-#: Per-atom dump columns the stress and heat analyses need (inputs/in.crack.lmp).
-DUMP_COLUMNS = ("c_s[1]", "c_s[2]", "c_s[4]", "c_kba[1]", "c_kba[4]", "c_kba[5]", "c_kba[6]")
-_TOTAL = ("c_s[1]", "c_s[2]", "c_s[4]")
-_DASHPOT = ("c_kba[4]", "c_kba[5]", "c_kba[6]")
 COMPONENTS = ("xx", "yy", "xy")
 GRIP_TYPES = (2, 3)
 A0 = float(theory.area_per_node())
-
-
-def _positive(name, value):
-    value = float(value)
-    if not np.isfinite(value) or value <= 0:
-        raise ValueError(f"{name} = {value!r} is out of range: need a finite {name} > 0")
-    return value
 
 
 # ---------------------------------------------------------------------------
@@ -173,7 +117,7 @@ def affine_stress(F, K: float = 1.0, a: float = 1.0, r0: float | None = None,
     directions, with ``r_d = |F a n_d|`` (finite strain, exact for a
     homogeneously deformed lattice) and ``A0 = sqrt(3)/2 a^2`` [force/length].
     To first order in the strain it is
-    :func:`viscocrack.workflows.theory.affine_node_stress`.
+    :func:`viscocrack.analysis.theory.affine_node_stress`.
 
     Parameters
     ----------
@@ -206,123 +150,6 @@ def affine_stress(F, K: float = 1.0, a: float = 1.0, r0: float | None = None,
 # ---------------------------------------------------------------------------
 # T-stress fit on the crack line
 # ---------------------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class TStressFit:
-    """T-stress and K from the crack-line stresses ahead of a tip (:func:`fit_t_stress`).
-
-    Attributes
-    ----------
-    t_stress : float
-        T: the r^0 coefficient of the fit ``res = T + slope rho`` of
-        ``res = cr - K (Sigma_11 - Sigma_22)/sqrt(2 pi rho)`` over the band
-        (force/length). NaN with fewer than ``min_points`` atoms.
-    slope : float
-        Its O(r) coefficient (force/length^2).
-    t_mean : float
-        Mean of ``res`` over the band (force/length).
-    k : float
-        K from ``sigma_perp = K Sigma_22 / sqrt(2 pi rho) + b_sqrt sqrt(rho)``
-        over the band (force/length^(1/2)).
-    b_sqrt : float
-        The coefficient of the sqrt(rho) term (force/length^(3/2)).
-    t_free, a_free : float
-        Free fit ``cr = T_free + a_free / sqrt(r)`` over the band.
-    cr_at_r_star : float
-        Raw mean of ``cr = sigma_par - sigma_perp`` at ``|r - r_star| <= a/2``.
-    speed, ratio : float
-        Tip speed used (length/time) and ``R(v) = Sigma_11/Sigma_22`` on the line.
-    n : int
-        Atoms in the band.
-    r_band : tuple of float
-    r_star : float
-    """
-
-    t_stress: float
-    slope: float
-    t_mean: float
-    k: float
-    b_sqrt: float
-    t_free: float
-    a_free: float
-    cr_at_r_star: float
-    speed: float
-    ratio: float
-    n: int
-    r_band: tuple
-    r_star: float
-
-
-def fit_t_stress(rel_along, rel_across, sigma_par, sigma_perp, speed: float = 0.0, *,
-                 r_band=(3.0, 10.0), r_star: float = 5.0, a: float = 1.0,
-                 min_points: int = 4, c_L=None, c_T=None) -> TStressFit:
-    """Fit T and K to stresses ahead of a crack tip (module docstring, method).
-
-    Parameters
-    ----------
-    rel_along, rel_across : array_like
-        Atom coordinates relative to the tip, along the crack (ahead > 0) and
-        across it (length units).
-    sigma_par, sigma_perp : array_like
-        Stress components along and across the crack (force/length).
-    speed : float
-        Tip speed (length/time), ``0 <= speed < c_R``; 0 = static field.
-    r_band : (float, float)
-        Band of ``rel_along`` used, units of a.
-    r_star : float
-        Distance of the raw ``cr`` value, units of a.
-    a : float
-        Lattice spacing.
-    min_points : int
-        Fewest atoms in the band for a fit (else NaN).
-    c_L, c_T : float, optional
-        Wave speeds (default the lattice's).
-
-    Returns
-    -------
-    TStressFit
-    """
-    x1 = np.asarray(rel_along, float).ravel()
-    x2 = np.asarray(rel_across, float).ravel()
-    spar = np.asarray(sigma_par, float).ravel()
-    sperp = np.asarray(sigma_perp, float).ravel()
-    r_lo, r_hi = float(r_band[0]) * a, float(r_band[1]) * a
-    if not 0 < r_lo < r_hi:
-        raise ValueError(f"r_band = {r_band!r} is out of range: need 0 < r_band[0] < r_band[1]")
-    cR = theory.rayleigh_speed(theory.wave_speed_L() if c_L is None else c_L,
-                               theory.wave_speed_T() if c_T is None else c_T)
-    v = float(speed) if np.isfinite(speed) else 0.0
-    if not 0 <= v < cR:
-        raise ValueError(f"speed = {speed!r} is out of range: need 0 <= speed < c_R = {cR:.4f}")
-    ok = np.isfinite(spar) & np.isfinite(sperp)
-    cr = spar - sperp
-    star = ok & (np.abs(x1 - r_star * a) <= 0.5 * a)
-    cr_star = float(np.mean(cr[star])) if star.any() else math.nan
-    band = ok & (x1 >= r_lo) & (x1 <= r_hi)
-    ratio = theory.dynamic_crack_line_ratio(v, c_L, c_T)
-    n = int(band.sum())
-    nan = math.nan
-    if n < min_points:
-        return TStressFit(nan, nan, nan, nan, nan, nan, nan, cr_star, v, ratio, n,
-                          (r_lo, r_hi), r_star * a)
-    rho = np.hypot(x1[band], x2[band])
-    theta = np.arctan2(x2[band], x1[band])
-    if v > 0:
-        s11, s22, _ = theory.mode_I_angular_stress(theta, v, c_L, c_T)
-    else:   # static Williams field
-        s11 = np.cos(theta / 2) * (1 - np.sin(theta / 2) * np.sin(1.5 * theta))
-        s22 = np.cos(theta / 2) * (1 + np.sin(theta / 2) * np.sin(1.5 * theta))
-    w = 1.0 / np.sqrt(2 * np.pi * rho)
-    (k, b), *_ = np.linalg.lstsq(np.column_stack([s22 * w, np.sqrt(rho)]), sperp[band],
-                                 rcond=None)
-    res = cr[band] - k * (s11 - s22) * w
-    (t, slope), *_ = np.linalg.lstsq(np.column_stack([np.ones(n), rho]), res, rcond=None)
-    A = np.column_stack([np.ones(n), 1.0 / np.sqrt(x1[band])])
-    (t_free, a_free), *_ = np.linalg.lstsq(A, cr[band], rcond=None)
-    return TStressFit(float(t), float(slope), float(np.mean(res)), float(k), float(b),
-                      float(t_free), float(a_free), cr_star, v, ratio, n, (r_lo, r_hi),
-                      r_star * a)
 
 
 def crack_line(positions, tip, axis: str = "y", *, halfwidth: float = 0.75,
@@ -575,7 +402,6 @@ class StressField(AnalysisBase):
             return lambda t: float(self._speed)
         if self._track is None or len(self._track) < 3:
             return lambda t: 0.0
-        from .velocity import tip_velocity
         try:
             prof = tip_velocity(self._track.t, self._track.s)
         except ValueError:
@@ -803,7 +629,7 @@ class StressField(AnalysisBase):
 
 
 
-def _frame_index(results, frame):
+def frame_index(results, frame):
     n = len(results.time)
     if n == 0:
         raise ValueError("no analysed frames")
@@ -813,151 +639,9 @@ def _frame_index(results, frame):
     return f % n
 
 
-def plot_stress_maps(results, frame: int = -1, *, kind: str = "elastic", where: str = "tip",
-                     path=None, vmax: float | None = None):
-    """sigma_xx, sigma_yy, sigma_xy maps of one frame (three panels).
-
-    Parameters
-    ----------
-    results : StressField.results
-    frame : int
-        Index into the analysed frames.
-    kind : {"elastic", "total"}
-    where : {"tip", "lab"}
-        Tip-frame grid or lab grid.
-    path : path, optional
-        Write a PNG there (atomically); otherwise return the figure.
-    vmax : float, optional
-        Colour range +-vmax (default: the 99th percentile of |sigma|).
-    """
-    import matplotlib
-
-    if path is not None:
-        matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    if kind not in ("elastic", "total") or where not in ("tip", "lab"):
-        raise ValueError(f"kind = {kind!r}, where = {where!r}: need kind 'elastic'|'total' "
-                         "and where 'tip'|'lab'")
-    f = _frame_index(results, frame)
-    pre = "tip_" if where == "tip" else ""
-    g = results[f"{pre}sigma_{kind}"][f]
-    xe, ye = results[f"{pre}x_edges"], results[f"{pre}y_edges"]
-    if vmax is None:
-        fin = np.abs(g[np.isfinite(g)])
-        vmax = float(np.percentile(fin, 99)) if fin.size else 1.0
-    aspect = (ye[-1] - ye[0]) / (xe[-1] - xe[0])
-    fig, axes = plt.subplots(1, 3, figsize=(10, min(9, 1.0 + 3.0 * aspect)), sharey=True)
-    for k, ax in enumerate(axes):
-        im = ax.pcolormesh(xe, ye, g[k], cmap="RdBu_r", vmin=-vmax, vmax=vmax, shading="flat")
-        ax.set_aspect("equal")
-        ax.set_title(f"sigma_{COMPONENTS[k]} ({kind})", fontsize=9)
-        ax.set_xlabel("x - x_tip / a" if where == "tip" else "x / a")
-    axes[0].set_ylabel("y - y_tip / a" if where == "tip" else "y / a")
-    fig.colorbar(im, ax=axes, shrink=0.8, label="2D stress [K]")
-    fig.suptitle(f"t = {results.time[f]:.1f}", fontsize=9)
-    if path is None:
-        return fig
-    _atomic_savefig(fig, path)
-    plt.close(fig)
-    return pathlib.Path(path)
-
-
-def plot_cotterell_rice(results, frame: int = -1, *, kind: str = "elastic", path=None,
-                        tip_frame: bool = False, ax=None, events: Events | None = None):
-    """Sign map of sigma_par - sigma_perp (dark grey > 0, light grey < 0), as the
-    lower panels of the paper's noise figure, with the tip marked.
-
-    Parameters are those of :func:`plot_stress_maps`; ``tip_frame`` draws the
-    tip grid instead of the lab grid.
-
-    Parameters
-    ----------
-    ax : matplotlib Axes, optional
-        Draw into this panel (and return it; ``path`` is then not allowed):
-        several maps side by side, as ``viscocrack reproduce``'s noise_cr.png.
-    events : Events, optional
-        Overlay the bonds broken up to the frame's step (red dots at their
-        midpoints [a]): the crack path at that time.
-    """
-    import matplotlib
-
-    if path is not None:
-        if ax is not None:
-            raise ValueError("plot_cotterell_rice: give path (own figure) or ax (a panel), not both")
-        matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    from matplotlib.colors import ListedColormap
-
-    if kind not in ("elastic", "total"):
-        raise ValueError(f"kind = {kind!r} is not allowed: need 'elastic' or 'total'")
-    f = _frame_index(results, frame)
-    pre = "tip_" if tip_frame else ""
-    cr = results[f"{pre}cr_{kind}"][f]
-    xe, ye = results[f"{pre}x_edges"], results[f"{pre}y_edges"]
-    sign = np.where(np.isfinite(cr), np.sign(cr), np.nan)
-    fig = None
-    if ax is None:
-        aspect = (ye[-1] - ye[0]) / (xe[-1] - xe[0])
-        fig, ax = plt.subplots(figsize=(3.6, min(10, 1.2 + 3.0 * aspect)))
-    ax.pcolormesh(xe, ye, sign, cmap=ListedColormap(["0.85", "0.35"]), vmin=-1, vmax=1,
-                  shading="flat")
-    tip = np.asarray(results.tip[f], float)
-    if events is not None and len(events):
-        # the same rule as StressField: a bond counts as broken from its event's step on
-        step = int(results.step[f])
-        sel = (np.asarray(events.step) <= step if step >= 0 else
-               np.asarray(events.time) <= results.time[f] + 1e-9 * max(1.0, abs(results.time[f])))
-        shift = tip if tip_frame and np.all(np.isfinite(tip)) else np.zeros(2)
-        ax.plot(np.asarray(events.x)[sel] - shift[0], np.asarray(events.y)[sel] - shift[1],
-                ".", color="tab:red", ms=2, mew=0)
-    mark = np.zeros(2) if tip_frame else tip
-    if np.all(np.isfinite(mark)):
-        ax.plot(*mark, "r^", ms=6, mfc="none")
-    ax.set_aspect("equal")
-    ax.set_xlabel("x - x_tip / a" if tip_frame else "x / a")
-    ax.set_ylabel("y - y_tip / a" if tip_frame else "y / a")
-    t = results.t_stress[f] if kind == "elastic" else results.t_stress_total[f]
-    ax.set_title(f"sign of sigma_par - sigma_perp ({kind})\ndark > 0, light < 0; "
-                 f"t = {results.time[f]:.0f}, T = {t:.3g}", fontsize=8)
-    if fig is None:
-        return ax
-    fig.tight_layout()
-    if path is None:
-        return fig
-    _atomic_savefig(fig, path)
-    plt.close(fig)
-    return pathlib.Path(path)
-
-
 # ---------------------------------------------------------------------------
 # HDF5 helper
 # ---------------------------------------------------------------------------
-
-
-def write_h5_groups(h5, groups: dict) -> None:
-    """Write ``{group name: {dataset: array, ..., "attrs": {...}}}`` into an open
-    ``h5py.File`` (groups must not exist yet)."""
-    for name, content in groups.items():
-        g = h5.create_group(name)
-        for key, val in content.items():
-            if key == "attrs":
-                for ak, av in val.items():
-                    g.attrs[ak] = "None" if av is None else av
-            else:
-                g.create_dataset(key, data=np.asarray(val))
-
-
-def read_h5_group(h5, name: str) -> dict | None:
-    """The inverse of :func:`write_h5_groups` for one group of an open ``h5py.File``:
-    ``{dataset: numpy array, ..., "attrs": {...}}``, or None if there is no such group."""
-    if name not in h5:
-        return None
-    g = h5[name]
-    out = {key: g[key][()] for key in g}
-    out["attrs"] = {k: (None if isinstance(v, str) and v == "None" else v)
-                    for k, v in g.attrs.items()}
-    return out
 
 
 # ---------------------------------------------------------------------------
@@ -965,251 +649,3 @@ def read_h5_group(h5, name: str) -> dict | None:
 # ---------------------------------------------------------------------------
 
 
-def _check_dump_complete(path):
-    """(frames started, frames complete) of a text dump; only the frame layout is
-    read (the numbers are parsed by the reader)."""
-    with open(path, "rb") as fh:
-        text = fh.read()
-    if not text.strip():
-        raise ValueError(f"LAMMPS dump file {str(path)!r} is empty (the run may have "
-                         "died before its first dump)")
-    lines = text.splitlines()
-    ends = text.endswith((b"\n", b"\r"))
-    started = complete = 0
-    k = 0
-    while k < len(lines):
-        if not lines[k].startswith(b"ITEM: TIMESTEP"):
-            k += 1
-            continue
-        started += 1
-        try:
-            n = int(lines[k + 3])
-        except (IndexError, ValueError):
-            break
-        end = k + 9 + n
-        if end < len(lines) or (end == len(lines) and ends):
-            complete += 1
-        k = end
-    return started, complete
-
-
-def analyze_fields(run_dir, *, frame="half", bin_size: float = 1.0, r_band=(3.0, 10.0),
-                   r_star: float = 5.0, write_figures: bool = True,
-                   allow_truncated: bool = False) -> dict:
-    """Stress, Cotterell-Rice, energy and heat analysis of a crack run folder.
-
-    Reads ``strip.data``, ``dump.atoms.lammpstrj``, ``events.txt``, ``log.lammps``
-    and ``params.json`` (K, eta0, dt, u_th). Every input is checked before
-    anything is written; figures are written to temporary names and renamed,
-    so a failure leaves every existing file as it was.
-
-    Parameters
-    ----------
-    run_dir : path
-    frame : "half", "last" or int
-        The dump frame of the reported T-stress and of the single-frame maps:
-        "half" = the frame whose tip is nearest to the middle of the strip (the
-        paper's figures show the crack "advanced half the length of the
-        system"), "last", or an index into the dump's frames.
-    bin_size, r_band, r_star
-        As :class:`StressField`.
-    write_figures : bool
-        Write ``stress_maps.png`` (tip frame, elastic), ``stress_maps_total.png``,
-        ``cotterell_rice.png``, ``energy_budget.png`` and ``heat_map.png``.
-    allow_truncated : bool
-        Analyse a dump whose last frame is cut off (interrupted run) by
-        dropping that frame; by default it is an error.
-
-    Returns
-    -------
-    dict with keys
-        ``"summary"``: JSON-ready extra keys for summary.json (``t_stress_at_tip``
-        and its definition, ``energy_balance_residual``, ``n_tips``, heat totals,
-        temperature rise);
-        ``"stress"``, ``"heat"``, ``"energy"``: ``{dataset: numpy array, "attrs":
-        {...}}`` for the HDF5 groups /stress, /heat, /energy (write them with
-        :func:`write_h5_groups`);
-        ``"figures"``: list of the PNG paths written.
-
-    Raises
-    ------
-    FileNotFoundError
-        A needed file is missing (the message names it).
-    ValueError
-        A file is malformed or truncated (the message names it and says why).
-    """
-    from . import energy as en
-    from .tips import crack_path
-
-    out = pathlib.Path(run_dir)
-    if not out.is_dir():
-        raise FileNotFoundError(f"run folder {str(out)!r} does not exist")
-    need = {"strip.data": "lattice data file", "dump.atoms.lammpstrj": "atom dump",
-            "events.txt": "broken-bond event file", "log.lammps": "LAMMPS log",
-            "params.json": "run parameters"}
-    for name, what in need.items():
-        if not (out / name).is_file():
-            raise FileNotFoundError(
-                f"{what} {str(out / name)!r} is missing: analyze_fields needs "
-                f"{', '.join(need)} (a crack run with dump_every > 0)")
-    params = json.loads((out / "params.json").read_text())
-    K = float(params.get("K", 1.0))
-    eta0 = float(params.get("eta0", 1.0))
-    dt = float(params.get("dt", 0.05))
-    u_th = float(params.get("u_th", 0.1))
-    dump = out / "dump.atoms.lammpstrj"
-    n_frames, n_complete = _check_dump_complete(dump)
-    if n_complete < n_frames and not allow_truncated:
-        raise ValueError(
-            f"LAMMPS dump file {str(dump)!r} is truncated: frame {n_frames} of {n_frames} "
-            "is cut off (an interrupted run?); analyze_fields(..., allow_truncated=True) "
-            "drops it")
-    events = read_events(out / "events.txt")
-    thermo = read_thermo(out / "log.lammps")
-    log_text = (out / "log.lammps").read_bytes()
-    if log_text and not log_text.endswith(b"\n") and not allow_truncated:
-        raise ValueError(f"LAMMPS log file {str(out / 'log.lammps')!r} is truncated (its last "
-                         "line has no newline); analyze_fields(..., allow_truncated=True) "
-                         "uses its complete rows")
-    budget = en.energy_budget(thermo)
-    u = universe(out / "strip.data", dump, dt=dt, additional_columns=list(DUMP_COLUMNS))
-
-    track = tip_track(events, axis="y")
-    sf = StressField(u, events=events, tip=track if len(track) else None, K=K, eta0=eta0,
-                     bin_size=bin_size, r_band=r_band, r_star=r_star)
-    sf.run()
-    R = sf.results
-    nf = len(R.time)
-    y0 = float(u.trajectory[0].positions[:, 1].min())
-    y1 = float(u.trajectory[0].positions[:, 1].max())
-    if frame == "half":
-        ty = R.tip[:, 1]
-        if np.any(np.isfinite(ty)):
-            f = int(np.nanargmin(np.abs(np.where(np.isfinite(ty), ty, np.inf) - 0.5 * (y0 + y1))))
-        else:
-            f = nf - 1
-    elif frame == "last":
-        f = nf - 1
-    else:
-        f = _frame_index(R, frame)
-
-    def tip_of(k):
-        return R.tip[k] if np.all(np.isfinite(R.tip[k])) else None
-
-    hm_last = en.heat_map(u, frame=nf - 1, bin_size=bin_size, tip=tip_of(nf - 1))
-    heating = en.heating_estimate(u, events=events, frame=nf - 1, eta0=eta0, u_th=u_th, K=K)
-    path = crack_path(events, axis="y")
-    # thermo value of the books at the last dump step
-    step_last = int(R.step[-1])
-    diss_thermo = math.nan
-    if "Step" in thermo and "c_kb[1]" in thermo:
-        hit = np.flatnonzero(thermo["Step"] == step_last)
-        if hit.size:
-            diss_thermo = float(thermo["c_kb[1]"][hit[0]])
-    fit = R.fits[f][0]
-    summary = {
-        "t_stress_at_tip": _finite(fit.t_stress),
-        "t_stress_definition": (
-            "T = r^0 coefficient of the fit T + c r of (sigma_yy - sigma_xx) - K (Sigma11 - "
-            f"Sigma22)/sqrt(2 pi rho) over the crack-line atoms {fit.r_band[0]:g} a <= r <= "
-            f"{fit.r_band[1]:g} a ahead of the tip, K from sigma_xx = K Sigma22/sqrt(2 pi rho) "
-            "+ B sqrt(rho), Freund steady mode-I field at the tip speed; elastic stress, "
-            "per-atom area sqrt(3)/2 a^2 with the "
-            "direction rule at surfaces; tip = the first intact bond, a/2 ahead of the "
-            "front-most broken bond"),
-        "t_stress_r_band": list(fit.r_band),
-        "t_stress_band_mean": _finite(fit.t_mean),
-        "t_stress_free_fit": _finite(fit.t_free),
-        "t_stress_k_fit": _finite(fit.k),
-        "t_stress_total_stress": _finite(R.fits[f][1].t_stress),
-        "cotterell_rice_at_r_star": _finite(fit.cr_at_r_star),
-        "cotterell_rice_r_star": fit.r_star,
-        "t_stress_frame_time": float(R.time[f]),
-        "t_stress_tip_y": _finite(R.tip[f, 1]),
-        "t_stress_tip_speed_cR": _finite(fit.speed / theory.wave_speed_R(K=K)),
-        "t_stress_singular_ratio": _finite(fit.ratio),
-        "energy_balance_residual": _finite(budget.residual_max),
-        "energy_released": _finite(budget.released_max),
-        "n_tips": int(path.n_tips),
-        "heat_total": _finite(hm_last.total),
-        "heat_total_thermo": _finite(diss_thermo),
-        "heat_frame_time": float(hm_last.time),
-        "delta_T_max_lattice": _finite(heating["delta_T_max_lattice"]),
-        "delta_T_max_K_PMMA": _finite(heating["delta_T_max_K"]),
-        "delta_T_crack_faces_K_PMMA": _finite(heating["delta_T_faces_mean_K"]),
-        "heating_peclet_PMMA": _finite(heating["peclet"]),
-    }
-    stress = sf.h5_group()
-    stress["attrs"]["frame_reported"] = f
-    heat = en.heat_h5_group(hm_last, heating)
-    energy = budget.h5_group()
-    figures = []
-    if write_figures:
-        figures.append(plot_stress_maps(R, f, kind="elastic", where="tip",
-                                        path=out / "stress_maps.png"))
-        figures.append(plot_stress_maps(R, f, kind="total", where="tip",
-                                        path=out / "stress_maps_total.png"))
-        figures.append(plot_cotterell_rice(R, f, kind="elastic", path=out / "cotterell_rice.png"))
-        figures.append(en.plot_energy_budget(budget, path=out / "energy_budget.png"))
-        figures.append(en.plot_heat_map(hm_last, path=out / "heat_map.png"))
-    return {"summary": summary, "stress": stress, "heat": heat, "energy": energy,
-            "figures": [str(p) for p in figures]}
-
-
-def run_stress(run_dir, *, compute: bool = True):
-    """The stress fields of a crack run folder and the frame its report is about.
-
-    Read from the ``/stress`` group of ``results.h5`` when the run's report wrote it
-    (a run with atom dumps, :func:`viscocrack.workflows.report.write_report`);
-    otherwise, if the folder has an atom dump and ``compute`` is set, computed with
-    :func:`analyze_fields` (``write_figures=False``: nothing is written).
-
-    Parameters
-    ----------
-    run_dir : path
-        A crack run folder.
-    compute : bool
-        Compute the fields from the dump when ``results.h5`` lacks them.
-
-    Returns
-    -------
-    (results, frame, source) or None
-        ``results``: the arrays of the /stress group (docs/results_schema.md) with
-        attribute access, as :attr:`StressField.results` (the group's attributes in
-        ``results.attrs``), so :func:`plot_cotterell_rice` and
-        :func:`plot_stress_maps` take it; ``frame``: the reported frame (the one
-        whose tip is nearest the middle of the strip, ``analyze_fields(frame="half")``);
-        ``source``: "results.h5" or "dump". None if the run has no atom dump.
-
-    Raises
-    ------
-    ValueError
-        The dump exists but cannot be analysed (e.g. truncated, too few frames;
-        from :func:`analyze_fields`), or results.h5's /stress lacks the reported frame.
-    """
-    import h5py
-    from MDAnalysis.analysis.results import Results
-
-    out = pathlib.Path(run_dir)
-    group, source = None, "results.h5"
-    if (out / "results.h5").is_file():
-        with h5py.File(out / "results.h5", "r") as h5:
-            group = read_h5_group(h5, "stress")
-    if group is None:
-        if not compute or not (out / "dump.atoms.lammpstrj").is_file():
-            return None
-        group = analyze_fields(out, write_figures=False, allow_truncated=True)["stress"]
-        source = "dump"
-    attrs = group.pop("attrs")
-    if attrs.get("frame_reported") is None:
-        raise ValueError(f"{str(out / 'results.h5')!r}: its /stress group has no "
-                         "frame_reported attribute (an older report): rerun "
-                         f"`viscocrack analyze {out}`")
-    res = Results(**group)
-    res.attrs = attrs
-    return res, _frame_index(res, int(attrs["frame_reported"])), source
-
-
-def _finite(x):
-    x = float(x)
-    return x if math.isfinite(x) else None

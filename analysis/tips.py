@@ -84,8 +84,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .checks import positive as _positive
 from .readers import Events
-from ._checks import check_events as _check_events, positive as _positive
+from .readers import check_events as _check_events
 
 __all__ = [
     "AXES",
@@ -96,7 +97,6 @@ __all__ = [
     "crack_path",
     "crack_tree",
     "find_branches",
-    "plot_crack",
     "tip_history",
     "tip_track",
 ]
@@ -707,51 +707,3 @@ def crack_path(events: Events, axis: str = "y", a: float = 1.0, *,
 # ---------------------------------------------------------------------------
 
 
-def plot_crack(events: Events, lattice_positions=None, ax=None, *, branches=None,
-               cmap: str = "viridis", size: float = 6.0, colorbar: bool = True):
-    """The crack picture: broken bonds over the lattice, coloured by time.
-
-    Parameters
-    ----------
-    events : Events
-    lattice_positions : array_like (N, 2+) or object with ``.positions``, optional
-        Node positions drawn as light grey dots (length units): e.g.
-        ``Strip.positions``, an MDAnalysis ``Universe.atoms`` or an array.
-    ax : matplotlib.axes.Axes, optional
-        Axes to draw on; a new figure (3.2 x 8 in) is made if None.
-    branches : list of Branch, optional
-        From :func:`find_branches`: tips are marked (triangle: main, square:
-        branch, dot: side, diamond: detached) and branch points crossed.
-    cmap : str, default "viridis"
-        Colour map of the breaking time.
-    size : float, default 6
-        Marker size of the broken bonds (points^2).
-    colorbar : bool, default True
-        Add a colour bar "time of breaking".
-
-    Returns
-    -------
-    matplotlib.axes.Axes
-    """
-    import matplotlib.pyplot as plt
-
-    _check_events(events)
-    if ax is None:
-        _, ax = plt.subplots(figsize=(3.2, 8))
-    if lattice_positions is not None:
-        p = getattr(lattice_positions, "positions", lattice_positions)
-        p = np.asarray(p, dtype=float)
-        ax.plot(p[:, 0], p[:, 1], ",", color="0.75", zorder=0)
-    if len(events):
-        sc = ax.scatter(events.x, events.y, c=events.time, s=size, cmap=cmap, zorder=2)
-        if colorbar:
-            ax.figure.colorbar(sc, ax=ax, label="time of breaking")
-    marks = {"main": "^", "branch": "s", "side": "o", "detached": "D"}
-    for b in branches or []:
-        ax.plot(*b.tip, marks[b.kind], mfc="none", mec="red", ms=7, zorder=3)
-        if b.kind != "main":
-            ax.plot(*b.start, "x", color="red", ms=6, zorder=3)
-    ax.set_aspect("equal")
-    ax.set_xlabel("x / a")
-    ax.set_ylabel("y / a")
-    return ax

@@ -6,9 +6,9 @@ the crack (length units), e.g. from
 ``(path_t, path_arc)``. Lengths given as parameters (``window`` for
 ``kind="advance"``, ``edge``, ``min_length``) are in units of the lattice
 spacing ``a`` (lattice units: a = 1). Velocities are in length/time; divide by
-:func:`rayleigh_speed` / :func:`transverse_speed` (or use :func:`to_c_R` /
-:func:`to_c_T`) for units of c_R or c_T of the lattice, from
-:mod:`viscocrack.workflows.theory` (c_R = 0.9194 c_T = 0.5630 in lattice
+:func:`~viscocrack.analysis.theory.wave_speed_R` /
+:func:`~viscocrack.analysis.theory.wave_speed_T` (or use :func:`to_c_R` /
+:func:`to_c_T`) for units of c_R or c_T of the lattice (c_R = 0.9194 c_T = 0.5630 in lattice
 units, not the paper's 0.9325 c_T).
 
 Samples (all functions)
@@ -81,8 +81,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from viscocrack.workflows import theory
-from ._checks import positive as _positive
+from viscocrack.analysis import theory
+from .checks import positive as _positive
 
 __all__ = [
     "Oscillation",
@@ -90,12 +90,10 @@ __all__ = [
     "VelocityProfile",
     "advance_samples",
     "oscillation_amplitude",
-    "rayleigh_speed",
     "terminal_velocity",
     "tip_velocity",
     "to_c_R",
     "to_c_T",
-    "transverse_speed",
 ]
 
 _KINDS = ("advance", "time")
@@ -107,24 +105,14 @@ _MIN_STEADY_SAMPLES = 6
 # ---------------------------------------------------------------------------
 
 
-def rayleigh_speed(K: float = 1.0, m: float = 1.0, a: float = 1.0) -> float:
-    """c_R of the lattice [length/time] (0.5630 in lattice units); theory.wave_speed_R."""
-    return float(theory.wave_speed_R(K, m, a))
-
-
-def transverse_speed(K: float = 1.0, m: float = 1.0, a: float = 1.0) -> float:
-    """c_T of the lattice [length/time] (0.6124 in lattice units); theory.wave_speed_T."""
-    return float(theory.wave_speed_T(K, m, a))
-
-
 def to_c_R(v, K: float = 1.0, m: float = 1.0, a: float = 1.0):
     """Velocity (or velocity error) ``v`` [length/time] in units of c_R."""
-    return np.asarray(v, dtype=float) / rayleigh_speed(K, m, a)
+    return np.asarray(v, dtype=float) / theory.wave_speed_R(K, m, a)
 
 
 def to_c_T(v, K: float = 1.0, m: float = 1.0, a: float = 1.0):
     """Velocity (or velocity error) ``v`` [length/time] in units of c_T."""
-    return np.asarray(v, dtype=float) / transverse_speed(K, m, a)
+    return np.asarray(v, dtype=float) / theory.wave_speed_T(K, m, a)
 
 
 # ---------------------------------------------------------------------------
@@ -304,12 +292,12 @@ class TerminalVelocity:
 
     def in_c_R(self, K: float = 1.0, m: float = 1.0, a: float = 1.0):
         """``(v, err)`` in units of the lattice's c_R."""
-        c = rayleigh_speed(K, m, a)
+        c = theory.wave_speed_R(K, m, a)
         return self.v / c, self.err / c
 
     def in_c_T(self, K: float = 1.0, m: float = 1.0, a: float = 1.0):
         """``(v, err)`` in units of the lattice's c_T."""
-        c = transverse_speed(K, m, a)
+        c = theory.wave_speed_T(K, m, a)
         return self.v / c, self.err / c
 
 

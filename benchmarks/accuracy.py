@@ -31,7 +31,7 @@ HERE = pathlib.Path(__file__).resolve().parent
 
 def crack_question(quick: bool) -> list[dict]:
     from viscocrack.workflows.run import run_crack
-    from viscocrack.workflows.scene import CrackParams
+    from viscocrack.workflows.params import CrackParams
 
     L = 120 if quick else 275
     base = dict(W=50, L=L, dump_every=0, tmax=2000.0)
@@ -58,7 +58,8 @@ def crack_question(quick: bool) -> list[dict]:
 
 def drift_question(quick: bool) -> list[dict]:
     from viscocrack.workflows import open_lammps
-    from viscocrack.workflows.periodic import build_periodic, write_periodic_data
+    from viscocrack.workflows.datafile import write_periodic_data
+    from viscocrack.workflows.periodic import build_periodic
 
     t_end = 100.0 if quick else 400.0
     rows = []

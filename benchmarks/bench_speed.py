@@ -91,7 +91,8 @@ SECTIONS = ("Pair", "Bond", "Neigh", "Comm", "Output", "Modify", "Other")
 def prepare_scene(size: Size, workdir: pathlib.Path) -> dict:
     """Write the pre-strained data file (kelvin/break, harmonic, kernel) and the
     unstrained one with the same box (bpm/spring, strained in the deck).  Cached."""
-    from viscocrack.workflows.lattice import StripParams, build_strip, write_data
+    from viscocrack.workflows.datafile import write_data
+    from viscocrack.workflows.lattice import StripParams, build_strip
 
     d = workdir / f"scene-{size.name}"
     d.mkdir(parents=True, exist_ok=True)
@@ -758,15 +759,15 @@ def main(argv=None):
             k, v = item.split("=")
             steps_over[k.strip()] = int(v)
 
-    from viscocrack.workflows import lammps_env
+    from viscocrack.workflows import launch
 
     workdir = pathlib.Path(args.workdir)
     workdir.mkdir(parents=True, exist_ok=True)
     out = pathlib.Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    env = lammps_env.lammps_environment()
+    env = launch.lammps_environment()
     env["OMP_NUM_THREADS"] = "1"
-    tools = {"lmp": lammps_env.lmp_executable(), "mpiexec": lammps_env.mpiexec(), "env": env,
+    tools = {"lmp": launch.lmp_executable(), "mpiexec": launch.mpiexec(), "env": env,
              "cxx": os.environ.get("CXX") or shutil.which("g++") or "c++"}
     if LB in args.styles:
         tools["kernel"] = build_kernel(workdir, tools["cxx"])

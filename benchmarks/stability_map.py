@@ -1,5 +1,5 @@
 """Measured stability limits of velocity Verlet (fix nve) and Heun (fix heun) against the
-amplification-matrix theory (workflows/stability.py, docs/stability.md).
+amplification-matrix theory (analysis/stability.py, docs/stability.md).
 
 For each eta0 in {0, 0.5, 1, 2, 7} and both integrators: a periodic 12 x 12 lattice
 (kelvin/break, breaking off) starts from tiny thermal noise; a run is *unstable* if its
@@ -20,7 +20,8 @@ import tempfile
 import numpy as np
 
 from viscocrack.workflows import open_lammps, stability
-from viscocrack.workflows.periodic import build_periodic, write_periodic_data
+from viscocrack.workflows.periodic import build_periodic
+from viscocrack.workflows.datafile import write_periodic_data
 
 HERE = pathlib.Path(__file__).resolve().parent
 ETA0S = (0.0, 0.5, 1.0, 2.0, 7.0)

@@ -23,7 +23,8 @@ import sys
 import tempfile
 import time
 
-from viscocrack.workflows import theory
+from viscocrack.analysis import theory
+from viscocrack.analysis import dispersion as D
 from viscocrack.workflows import waves as W
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
@@ -94,7 +95,7 @@ def attenuation_section(base, fractions, integrators):
             res = W.attenuation_sweep(
                 fractions, pol=pol, eta0=1.0, workdir=base / f"att_{integ}", integrator=integ,
                 progress=lambda r: log(f"driven {r.params.pol} {r.params.integrator} "
-                                       f"w/wm = {r.params.omega / W.paper_omega_max(1.0):.2f}: "
+                                       f"w/wm = {r.params.omega / D.paper_omega_max(1.0):.2f}: "
                                        f"alpha {r.alpha:.6f} lattice {r.k_theory.imag:.6f} "
                                        f"({r.seconds:.1f} s)"))
             out[(pol, integ)] = res

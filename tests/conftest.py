@@ -9,7 +9,7 @@ import subprocess
 import numpy as np
 import pytest
 
-from viscocrack.workflows import lammps_env, open_lammps
+from viscocrack.workflows import launch, open_lammps
 
 NPROC = os.cpu_count() or 1
 
@@ -44,9 +44,9 @@ def run_lmp(script: str, cwd: pathlib.Path, np_: int = 1, extra: list[str] | Non
     under ``mpiexec -n np_`` when np_ > 1."""
     inp = cwd / "in.test"
     inp.write_text(script)
-    cmd = [lammps_env.lmp_executable(), "-in", str(inp), "-log", "log.lammps", "-nocite"]
+    cmd = [launch.lmp_executable(), "-in", str(inp), "-log", "log.lammps", "-nocite"]
     if np_ > 1:
-        cmd = [lammps_env.mpiexec(), "-n", str(np_)] + cmd
+        cmd = [launch.mpiexec(), "-n", str(np_)] + cmd
     cmd += extra or []
     env = dict(os.environ)
     env.pop("LAMMPS_PLUGIN_PATH", None)

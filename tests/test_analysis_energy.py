@@ -9,13 +9,14 @@ import numpy as np
 import pytest
 
 from conftest import preamble
-from viscocrack.analysis.energy import (PMMA_C_T, energy_budget, grip_work_from_dump, heat_map,
-                                        heating_estimate, temperature_rise)
+from viscocrack.analysis.energy import GripWork, energy_budget
+from viscocrack.analysis.heat import PMMA_C_T, heat_map, heating_estimate, temperature_rise
 from viscocrack.analysis.readers import read_events, read_thermo, universe
-from viscocrack.workflows import theory
-from viscocrack.workflows.lattice import StripParams, build_strip, write_data
+from viscocrack.analysis import theory
+from viscocrack.workflows.lattice import StripParams, build_strip
+from viscocrack.workflows.datafile import write_data
 from viscocrack.workflows.run import run_crack
-from viscocrack.workflows.scene import CrackParams
+from viscocrack.workflows.params import CrackParams
 
 _RUN = {}
 
@@ -99,7 +100,8 @@ def test_heating_estimate_of_the_run(run_universe, run_dir):
 
 
 def test_fixed_grips_do_no_work(run_universe, run_dir):
-    t, w, moved = grip_work_from_dump(run_universe, events=read_events(run_dir / "events.txt"))
+    r = GripWork(run_universe, events=read_events(run_dir / "events.txt")).run().results
+    t, w, moved = r.time, r.work, r.moved
     assert not moved and np.all(w == 0) and len(t) == run_universe.trajectory.n_frames
 
 
@@ -129,7 +131,8 @@ def test_moving_grips_work_closes_the_budget(lmp, tmp_path):
         lmp.command(cmd)
     lmp.command("log none")
     u = universe(data, tmp_path / "g.lammpstrj", dt=0.02, additional_columns=True)
-    t, w, moved = grip_work_from_dump(u, K=1.0, eta0=0.5)
+    r = GripWork(u, K=1.0, eta0=0.5).run().results
+    t, w, moved = r.time, r.work, r.moved
     assert moved and w[-1] > 0
     th = read_thermo(tmp_path / "log.lammps")
     work = np.interp(th["Time"], t, w)

@@ -10,7 +10,8 @@ import pytest
 from conftest import preamble, run_lmp, two_atoms_data
 from test_analysis_synthetic import HEADER, row, straight, write_events
 from viscocrack.analysis.readers import read_events, read_thermo, read_thermo_runs, universe
-from viscocrack.workflows.lattice import StripParams, build_strip, write_data
+from viscocrack.workflows.lattice import StripParams, build_strip
+from viscocrack.workflows.datafile import write_data
 
 
 def unchanged(path, before):

@@ -13,11 +13,16 @@ import pytest
 from conftest import preamble
 from test_analysis_energy import short_run
 from viscocrack.analysis.readers import read_events, universe
-from viscocrack.analysis.stress import (DUMP_COLUMNS, StressField, affine_stress, analyze_fields,
-                                        crack_line, fit_t_stress, write_h5_groups)
-from viscocrack.workflows import theory
-from viscocrack.workflows.lattice import StripParams, bonds_crossing_centre, build_strip, write_data
-from viscocrack.workflows.periodic import build_periodic, write_periodic_data
+from viscocrack.analysis.columns import DUMP_COLUMNS
+from viscocrack.analysis.hdf5 import write_h5_groups
+from viscocrack.analysis.stress import StressField, affine_stress, crack_line
+from viscocrack.analysis.tstress import fit_t_stress
+from viscocrack.workflows.fields import analyze_fields
+from viscocrack.analysis import theory
+from viscocrack.workflows.lattice import StripParams, bonds_crossing_centre, build_strip
+from viscocrack.workflows.datafile import write_data
+from viscocrack.workflows.periodic import build_periodic
+from viscocrack.workflows.datafile import write_periodic_data
 
 A0 = theory.area_per_node()
 DUMP = "id type x y vx vy " + " ".join(DUMP_COLUMNS)

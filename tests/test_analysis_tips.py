@@ -13,8 +13,8 @@ import pytest
 
 from test_analysis_synthetic import X0, branched, straight, with_side_branches, write_events
 from viscocrack.analysis.readers import Events, read_events
-from viscocrack.analysis.tips import (crack_path, crack_tree, find_branches, plot_crack,
-                                      tip_history, tip_track)
+from viscocrack.analysis.figures import plot_crack
+from viscocrack.analysis.tips import crack_path, crack_tree, find_branches, tip_history, tip_track
 
 
 def events_of(tmp_path, pts, name="events.txt"):

@@ -12,9 +12,8 @@ from test_analysis_synthetic import oscillating, straight, with_side_branches, w
 from viscocrack.analysis.readers import read_events, read_thermo
 from viscocrack.analysis.tips import crack_path, find_branches, tip_history
 from viscocrack.analysis.velocity import (advance_samples, oscillation_amplitude,
-                                          rayleigh_speed, terminal_velocity, tip_velocity,
-                                          to_c_R, to_c_T, transverse_speed)
-from viscocrack.workflows import theory
+                                          terminal_velocity, tip_velocity, to_c_R, to_c_T)
+from viscocrack.analysis import theory
 
 
 def history(tmp_path, pts):
@@ -22,11 +21,10 @@ def history(tmp_path, pts):
 
 
 def test_units_come_from_theory():
-    assert rayleigh_speed() == pytest.approx(theory.wave_speed_R(), rel=1e-15)
-    assert transverse_speed() == pytest.approx(theory.wave_speed_T(), rel=1e-15)
-    assert to_c_R(theory.wave_speed_R()) == pytest.approx(1.0)
+    assert to_c_R(theory.wave_speed_R()) == pytest.approx(1.0, rel=1e-15)
     assert to_c_T(0.6124) == pytest.approx(1.0, abs=1e-4)
-    assert rayleigh_speed(K=4.0) == pytest.approx(2 * rayleigh_speed())
+    # c_R scales as sqrt(K): at K = 4 a speed of 2 c_R(1) is one c_R
+    assert to_c_R(2 * theory.wave_speed_R(), K=4.0) == pytest.approx(1.0, rel=1e-15)
 
 
 def test_constant_speed_is_exact(tmp_path):

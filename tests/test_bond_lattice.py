@@ -6,8 +6,9 @@ import numpy as np
 import pytest
 
 from conftest import books, energy_thermo, preamble, sorted_atoms, total_energy
-from viscocrack.workflows import theory
-from viscocrack.workflows.periodic import build_periodic, write_periodic_data
+from viscocrack.analysis import theory
+from viscocrack.workflows.periodic import build_periodic
+from viscocrack.workflows.datafile import write_periodic_data
 
 AREA = theory.area_per_node()  # sqrt(3)/2 a^2
 

@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from conftest import NPROC, preamble, read_events, run_lmp
-from viscocrack.workflows.periodic import build_periodic, write_periodic_data
+from viscocrack.workflows.periodic import build_periodic
+from viscocrack.workflows.datafile import write_periodic_data
 
 # a hot periodic lattice in which some bonds break
 SCENE = "\n".join(preamble("p p p", newton="off {newton}")) + """

@@ -12,10 +12,10 @@ import pytest
 from conftest import NPROC, read_events
 from viscocrack.analysis.readers import read_events as read_events_an, read_positions
 from viscocrack.analysis.tips import tip_history
-from viscocrack.workflows import lammps_env
-from viscocrack.workflows.demo import deck_path
+from viscocrack.workflows import launch
+from viscocrack.workflows.deck import deck_path
 from viscocrack.workflows.run import run_crack
-from viscocrack.workflows.scene import CrackParams, DtLimitError
+from viscocrack.workflows.params import CrackParams, DtLimitError
 
 SHORT = dict(W=50, L=100, tmax=800.0, dump_every=0)
 
@@ -85,7 +85,7 @@ def test_below_griffith_the_crack_stops_with_the_seed(tmp_path):
 
 
 @pytest.mark.parametrize("kwargs,message", [
-    (dict(W=3), "CrackParams.W = 3 is out of range: need an integer W >= 4"),
+    (dict(W=3), "CrackParams.W = 3 is out of range: need an integer 4 <= W <= 100000"),
     (dict(strain=0.0), "CrackParams.strain = 0.0 is out of range: need strain > 0"),
     (dict(strain=0.2), "CrackParams.strain = 0.2 is out of range"),
     (dict(eta0=-1.0), "CrackParams.eta0 = -1.0 is out of range: need eta0 >= 0"),
@@ -106,7 +106,7 @@ def test_dt_guard_is_a_dt_limit_error_and_can_be_forced():
 
 
 def test_cli_refuses_bad_dt_with_nonzero_exit(tmp_path):
-    proc = subprocess.run([lammps_env._bin_dir() / "viscocrack", "run", "--dt", "0.4", "-o",
+    proc = subprocess.run([launch._bin_dir() / "viscocrack", "run", "--dt", "0.4", "-o",
                            str(tmp_path / "x")], capture_output=True, text=True)
     assert proc.returncode == 2
     assert "exceeds the verlet stability limit dt_crit = 0.2910" in proc.stderr
@@ -114,9 +114,9 @@ def test_cli_refuses_bad_dt_with_nonzero_exit(tmp_path):
 
 
 def test_deck_refuses_bad_dt(tmp_path):
-    proc = subprocess.run([lammps_env.lmp_executable(), "-in", str(deck_path("in.crack.lmp")),
+    proc = subprocess.run([launch.lmp_executable(), "-in", str(deck_path("in.crack.lmp")),
                            "-var", "dt", "0.4", "-log", "none"], cwd=tmp_path,
-                          capture_output=True, text=True, env=lammps_env.lammps_environment())
+                          capture_output=True, text=True, env=launch.lammps_environment())
     assert proc.returncode != 0
     assert "ERROR: dt = 0.4 exceeds the verlet stability limit dt_crit = 0.2910" in proc.stdout
 
@@ -132,30 +132,3 @@ def test_a_run_that_blows_up_stops_with_a_clear_message(tmp_path):
     assert (tmp_path / "log.lammps").stat().st_size > 0 and (tmp_path / "strip.data").exists()
 
 
-def test_an_interrupted_run_resumes_to_the_same_crack(tmp_path):
-    """Kill a run after its restart files exist, resume it: the same broken bonds at the
-    same steps as the uninterrupted run, and the same terminal velocity."""
-    import signal
-    import sys
-    import time
-
-    p = CrackParams(W=50, L=100, tmax=800, dump_every=0, restart_every=1000)
-    ref = run_crack(p, tmp_path / "ref", progress=False)
-    code = ("from viscocrack.workflows.scene import CrackParams; "
-            "from viscocrack.workflows.run import run_crack; "
-            "run_crack(CrackParams(W=50, L=100, tmax=800, dump_every=0, restart_every=1000), "
-            f"{str(tmp_path / 'cut')!r}, progress=False)")
-    proc = subprocess.Popen([sys.executable, "-c", code], stderr=subprocess.DEVNULL)
-    t0 = time.time()
-    while not (tmp_path / "cut" / "crack.restart.b").exists() and time.time() - t0 < 120:
-        time.sleep(0.05)
-    # SIGTERM: SIGINT may be ignored in a background job (CI)
-    proc.send_signal(signal.SIGTERM)
-    proc.wait()
-    assert not (tmp_path / "cut" / "summary.json").exists()  # it did not finish
-    s = run_crack(p, tmp_path / "cut", progress=False, resume=True)
-    a, b = read_events(tmp_path / "ref" / "events.txt"), read_events(tmp_path / "cut" / "events.txt")
-    assert np.array_equal(a[:, [0, 2, 3]], b[:, [0, 2, 3]])
-    assert s["terminal_velocity_cR"] == pytest.approx(ref["terminal_velocity_cR"], rel=1e-9)
-    assert s["energy_balance_residual"] < 1e-3
-    assert (tmp_path / "cut" / "log.resume.1.lammps").exists()

@@ -1,5 +1,5 @@
 """fix heun (the paper's integrator) and the stability limits of both integrators,
-measured in LAMMPS against the amplification-matrix theory of workflows.stability."""
+measured in LAMMPS against the amplification-matrix theory of analysis.stability."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import pytest
 from conftest import books, energy_thermo, sorted_atoms, total_energy
 from test_bond_lattice import energy_series, lattice_deck
 from test_bond_two_atoms import exact_damped, setup_two
-from viscocrack.workflows import stability
+from viscocrack.analysis import stability
 
 
 def two_atom_history(lmp, nsteps, every):

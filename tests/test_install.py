@@ -7,21 +7,21 @@ import json
 import pytest
 
 import viscocrack
-from viscocrack.workflows import lammps_env
+from viscocrack.workflows import launch
 from viscocrack.workflows.demo import DemoParams, run_demo
 
 
 def test_plugin_installed_and_named_for_autoload():
-    path = lammps_env.plugin_path()
+    path = launch.plugin_path()
     assert path.name.endswith("plugin.so")  # LAMMPS's autoloader only loads such names
-    assert str(path.parent) == lammps_env.plugin_dir()
+    assert str(path.parent) == launch.plugin_dir()
 
 
 def test_version_guard(monkeypatch):
-    assert lammps_env.check_lammps_version() == viscocrack.LAMMPS_BUILD_VERSION
+    assert launch.check_lammps_version() == viscocrack.LAMMPS_BUILD_VERSION
     monkeypatch.setattr(viscocrack, "LAMMPS_BUILD_VERSION", "2024.8.29.1.0")
-    with pytest.raises(lammps_env.LammpsVersionError, match="compiled against lammps 2024.8.29.1.0"):
-        lammps_env.open_lammps()
+    with pytest.raises(launch.LammpsVersionError, match="compiled against lammps 2024.8.29.1.0"):
+        launch.open_lammps()
 
 
 def test_demo_crack_runs_through_the_strip(tmp_path):

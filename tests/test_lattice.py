@@ -7,23 +7,13 @@ positions, so read-back positions to 1e-4.
 from __future__ import annotations
 
 import dataclasses
-import importlib.util
 import math
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-try:
-    from viscocrack.workflows import lattice
-except ImportError:  # not installed: load the module from the source tree
-    _path = Path(__file__).resolve().parents[1] / "workflows" / "lattice.py"
-    _spec = importlib.util.spec_from_file_location("viscocrack_workflows_lattice", _path)
-    lattice = importlib.util.module_from_spec(_spec)
-    sys.modules[_spec.name] = lattice
-    _spec.loader.exec_module(lattice)
-
+from viscocrack.workflows import datafile, lattice
 StripParams = lattice.StripParams
 build_strip = lattice.build_strip
 
@@ -378,7 +368,7 @@ def test_write_data_contents(tmp_path, orientation):
     p = StripParams(8, 9, a=1.1, orientation=orientation, prestrain=0.0371,
                     seed_bond_type=True, mass=2.5)
     s = build_strip(p)
-    path = lattice.write_data(s, tmp_path / "strip.data", comment="test run 1")
+    path = datafile.write_data(s, tmp_path / "strip.data", comment="test run 1")
     assert path == tmp_path / "strip.data"
     title, head, sec = parse_data(path)
     assert title.startswith("# viscocrack") and title.endswith("| test run 1")
@@ -403,17 +393,17 @@ def test_write_data_contents(tmp_path, orientation):
 
 def test_write_data_bond_types(tmp_path):
     s = build_strip(StripParams(6, 6))
-    lattice.write_data(s, tmp_path / "a.data", bond_types=2)
+    datafile.write_data(s, tmp_path / "a.data", bond_types=2)
     assert parse_data(tmp_path / "a.data")[1]["bond types"] == 2
-    lattice.write_data(s, tmp_path / "b.data")
+    datafile.write_data(s, tmp_path / "b.data")
     assert parse_data(tmp_path / "b.data")[1]["bond types"] == 1
     seeded = build_strip(StripParams(6, 6, seed_bond_type=True))
     with pytest.raises(ValueError, match="bond_types = 1"):
-        lattice.write_data(seeded, tmp_path / "c.data", bond_types=1)
+        datafile.write_data(seeded, tmp_path / "c.data", bond_types=1)
     with pytest.raises(ValueError, match="bond_types = 3"):
-        lattice.write_data(s, tmp_path / "c.data", bond_types=3)
+        datafile.write_data(s, tmp_path / "c.data", bond_types=3)
     with pytest.raises(ValueError, match="single line"):
-        lattice.write_data(s, tmp_path / "c.data", comment="two\nlines")
+        datafile.write_data(s, tmp_path / "c.data", comment="two\nlines")
     assert not (tmp_path / "c.data").exists()
 
 
@@ -425,14 +415,15 @@ def test_write_data_is_atomic(tmp_path, monkeypatch):
     def boom(fd):
         raise OSError("disk full")
 
-    monkeypatch.setattr(lattice.os, "fsync", boom)
+    from viscocrack.analysis import files
+    monkeypatch.setattr(files.os, "fsync", boom)
     with pytest.raises(OSError, match="disk full"):
-        lattice.write_data(s, target)
+        datafile.write_data(s, target)
     # the old file is untouched and no temporary file is left behind
     assert target.read_text() == "old contents\n"
     assert [f.name for f in tmp_path.iterdir()] == ["strip.data"]
     monkeypatch.undo()
-    lattice.write_data(s, target)
+    datafile.write_data(s, target)
     assert parse_data(target)[1]["atoms"] == 36
 
 
@@ -441,7 +432,7 @@ def test_mdanalysis_reads_data_file(tmp_path, orientation):
     mda = pytest.importorskip("MDAnalysis")
     s = build_strip(StripParams(10, 14, orientation=orientation, prestrain=0.04,
                                 seed_bond_type=True))
-    path = lattice.write_data(s, tmp_path / "strip.data")
+    path = datafile.write_data(s, tmp_path / "strip.data")
     u = mda.Universe(str(path), format="DATA")
     assert u.atoms.n_atoms == s.n_atoms
     assert len(u.bonds) == s.n_bonds
@@ -461,7 +452,7 @@ def test_lammps_read_data(tmp_path):
 
     p = StripParams(12, 16, prestrain=0.05, grip_columns=2, seed_bond_type=True)
     s = build_strip(p)
-    path = lattice.write_data(s, tmp_path / "strip.data")
+    path = datafile.write_data(s, tmp_path / "strip.data")
 
     lmp = open_lammps()
     try:

@@ -7,7 +7,8 @@ import pytest
 
 from conftest import NPROC, books, energy_thermo, run_lmp
 from test_bond_lattice import lattice_deck
-from viscocrack.workflows.periodic import build_periodic, write_periodic_data
+from viscocrack.workflows.periodic import build_periodic
+from viscocrack.workflows.datafile import write_periodic_data
 
 
 def noise_samples(lmp, tmp_path, xi, T, kind="step", seed=7, nsteps=40, dt=0.05):

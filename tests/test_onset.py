@@ -16,7 +16,8 @@ from viscocrack.analysis.readers import read_events, read_positions
 from viscocrack.analysis.tips import crack_path, tip_history
 from viscocrack.analysis.velocity import tip_velocity
 from viscocrack.workflows import reproduce as rp
-from viscocrack.workflows import theory
+from viscocrack.workflows.reproduce import data as rd
+from viscocrack.analysis import theory
 from viscocrack.workflows.sweep import read_table, run_sweep
 
 CR = theory.wave_speed_R()
@@ -232,7 +233,7 @@ def test_reproduce_branching_and_seed_figures(tiny):
     saved = json.loads((out / "numbers.json").read_text())
     (br,) = saved["branching"]["per_eta0"]
     assert br["eta0"] == 0.5 and br["W"] == 50
-    t = rp._read(tiny["branching"])
+    t = rd._read(tiny["branching"])
     lo, hi = np.argsort(t["delta"])
     # the first branched run is Delta 2.3; the fastest straight one below it Delta 2.0
     assert br["branch_delta"] == pytest.approx(t["delta"][hi])

@@ -4,7 +4,6 @@ without atom dumps (the Cotterell-Rice maps, noise_cr.png)."""
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
 import pathlib
@@ -12,28 +11,29 @@ import pathlib
 import numpy as np
 import pytest
 
-from viscocrack.analysis.stress import run_stress
-from viscocrack.workflows import reproduce as rp
-from viscocrack.workflows import theory
+from viscocrack.workflows.fields import run_stress
+from viscocrack.workflows import cli, reproduce as rp
+from viscocrack.workflows.reproduce import data as rd
+from viscocrack.analysis import theory
 from viscocrack.workflows.sweep import load_sweep, read_table, run_sweep
 
 
 def test_fit_line_is_exact_on_a_line():
     x = np.array([0.02, 0.03, 0.05, 0.08])
-    fit = rp.fit_line(x, 7.5 * x - 0.12)
+    fit = rd.fit_line(x, 7.5 * x - 0.12)
     assert fit["n"] == 4
     assert fit["slope"] == pytest.approx(7.5, rel=1e-12)
     assert fit["intercept"] == pytest.approx(-0.12, rel=1e-12)
     assert fit["x0"] == pytest.approx(0.016, rel=1e-12)
     assert fit["r2"] == pytest.approx(1.0, abs=1e-12)
-    noisy = rp.fit_line(x, 7.5 * x - 0.12 + np.array([0.01, -0.01, 0.01, -0.01]))
+    noisy = rd.fit_line(x, 7.5 * x - 0.12 + np.array([0.01, -0.01, 0.01, -0.01]))
     assert 0 < noisy["r2"] < 1
-    assert math.isnan(rp.fit_line([0.1], [1.0])["slope"])
+    assert math.isnan(rd.fit_line([0.1], [1.0])["slope"])
 
 
 def test_griffith_intercept_is_the_physics_notes_number():
     # (eps^2 W)_0 = 2 K u_th^2 / (a (lambda + 2 mu)) = 0.0154 with W physical
-    assert rp.griffith_intercept() == pytest.approx(0.0154, abs=5e-5)
+    assert rd.griffith_intercept() == pytest.approx(0.0154, abs=5e-5)
 
 
 def test_collapse_fit_uses_only_slow_straight_cracks():
@@ -47,12 +47,12 @@ def test_collapse_fit_uses_only_slow_straight_cracks():
     t = {"status": np.array(["finished"] * 6, dtype=object), "W": W, "eta0": eta0,
          "strain": strain, "v_cR": v,
          "kind": np.array(["straight"] * 5 + ["branched"], dtype=object)}
-    col = rp.collapse_data([t])
+    col = rd.collapse_data([t])
     assert col["used"].tolist() == [True, True, True, True, False, False]
     assert col["fit"]["slope"] == pytest.approx(10.0, rel=1e-9)
     assert col["fit"]["intercept"] == pytest.approx(-0.2, rel=1e-9)
     assert col["fit"]["x0"] == pytest.approx(0.02, rel=1e-9)
-    assert col["fit"]["x0_over_griffith"] == pytest.approx(0.02 / rp.griffith_intercept())
+    assert col["fit"]["x0_over_griffith"] == pytest.approx(0.02 / rd.griffith_intercept())
 
 
 def test_sweep_files_load_and_quick_is_smaller():
@@ -64,12 +64,10 @@ def test_sweep_files_load_and_quick_is_smaller():
 
 
 def test_cli_wiring():
-    parser = argparse.ArgumentParser()
-    rp.add_reproduce_parser(parser.add_subparsers(dest="command"))
-    args = parser.parse_args(["reproduce", "--quick", "-o", "x", "--figures", "velos"])
+    args = cli.build_parser().parse_args(["reproduce", "--quick", "-o", "x", "--figures",
+                                          "velos"])
     assert args.quick and args.output == "x" and args.figures == "velos"
-    args.figures = "nonsense"
-    assert rp.reproduce_main(args) == 2
+    assert cli.main(["reproduce", "--figures", "nonsense"]) == 2
 
 
 def test_classify_trapped_needs_the_seed_state():
@@ -82,10 +80,10 @@ def test_classify_trapped_needs_the_seed_state():
          "terminal_velocity_cR": np.array([1.2 * vseed, 1.2 * vseed, 1.2 * vseed, 0.6]),
          "seed_state": np.array([1, 0, 2, 1]), "branched": np.array([0, 0, 0, 0]),
          "grip_breaks": np.array([0, 0, 0, 0])}
-    assert rp.classify(t).tolist() == ["straight", "trapped", "straight", "straight"]
+    assert rd.classify(t).tolist() == ["straight", "trapped", "straight", "straight"]
     # without the seed state (older tables) the velocity rule alone decides
     del t["seed_state"]
-    assert rp.classify(t).tolist() == ["trapped", "trapped", "trapped", "straight"]
+    assert rd.classify(t).tolist() == ["trapped", "trapped", "trapped", "straight"]
 
 
 def test_pipeline_on_a_tiny_real_sweep(tmp_path):
@@ -96,19 +94,19 @@ def test_pipeline_on_a_tiny_real_sweep(tmp_path):
     folder = run_sweep(sweep, progress=False, output=tmp_path / "repro_tiny")
     t = read_table(folder)
     assert (t["status"] == "finished").all()
-    kinds = rp.classify(t)
+    kinds = rd.classify(t)
     # strain 0.03 is below the Griffith strain of W = 12 (0.040): the seed cut never
     # lets go, the front moves at the seed speed
     assert kinds[t["strain"] == 0.03].tolist() == ["trapped"]
     assert set(kinds[t["strain"] == 0.07]) <= {"straight", "branched", "grips", "arrested"}
     nums = rp.make_figures({"velos": folder, "inertial": folder, "noise": folder},
                            tmp_path / "figs", tag="test")
-    for name in ("velos.png", "escalado.png", "inertial.png", "noise.png", "numbers.json"):
+    for name in ("velos.png", "collapse.png", "inertial.png", "noise.png", "numbers.json"):
         assert (tmp_path / "figs" / name).stat().st_size > 1000, name
     saved = json.loads((tmp_path / "figs" / "numbers.json").read_text())
     assert {c["eta0"] for c in saved["velos"]} == {1.0, 2.0}
     assert len(nums["inertial"]) == 3 and all(r["n_tips"] >= 1 for r in nums["inertial"])
-    assert saved["escalado"]["fit"]["griffith_x0"] == pytest.approx(rp.griffith_intercept())
+    assert saved["collapse"]["fit"]["griffith_x0"] == pytest.approx(rd.griffith_intercept())
 
 
 def _tiny_noise_sweep(tmp_path, name, body, folder):
@@ -150,7 +148,7 @@ def test_noise_cotterell_rice_maps_from_the_members_dumps(tmp_path):
         assert m["time"] == summary["t_stress_frame_time"]
         # ... at a frame with the crack mid-strip: dumps every 10 time units, the tip
         # moves < 0.6 a per time unit, so the nearest frame is within 3 a of the middle
-        _, _, (y0, y1) = rp._member_events(m["dir"])
+        _, _, (y0, y1) = rd._member_events(m["dir"])
         assert abs(m["tip_y"] - 0.5 * (y0 + y1)) < 3.0, (m["tip_y"], y0, y1)
     assert nums["noise_cr"]["members"][0]["t_stress"] == cr["members"][0]["t_stress"]
     # a member whose results.h5 lacks the fields: computed from its dump, the same numbers
@@ -168,11 +166,8 @@ def test_noise_cotterell_rice_without_dumps_says_why(tmp_path, capsys):
     _tiny_noise_sweep(tmp_path, "repro_noise_quick", 'dump_every = 0\n[grid]\nnoise_xi = [2e-7]\n',
                       out / load_sweep(rp.sweep_file("noise", True)).name)
     (out / "noise_cr.png").write_bytes(b"stale")       # from an earlier drawing: removed
-    parser = argparse.ArgumentParser()
-    rp.add_reproduce_parser(parser.add_subparsers(dest="command"))
-    args = parser.parse_args(["reproduce", "--quick", "--plot-only", "--figures", "noise",
-                              "-o", str(out), "-q"])
-    assert rp.reproduce_main(args) == 0
+    assert cli.main(["reproduce", "--quick", "--plot-only", "--figures", "noise",
+                     "-o", str(out), "-q"]) == 0
     said = capsys.readouterr().out
     assert "noise_cr.png not drawn" in said and "none of the 1 finished noise members has atom dumps" in said
     assert "dump_every > 0" in said

@@ -1,20 +1,11 @@
-"""Tests of workflows/stability.py: amplification matrices, spectral radii, dt_crit."""
+"""Tests of analysis/stability.py: amplification matrices, spectral radii, dt_crit."""
 
-import importlib.util
 import math
-import pathlib
 
 import numpy as np
 import pytest
 
-try:
-    from viscocrack.workflows import stability as st
-except ImportError:  # source tree, package not installed
-    _p = pathlib.Path(__file__).resolve().parents[1] / "workflows" / "stability.py"
-    _spec = importlib.util.spec_from_file_location("viscocrack_stability", _p)
-    st = importlib.util.module_from_spec(_spec)
-    _spec.loader.exec_module(st)
-
+from viscocrack.analysis import stability as st
 WMAX = math.sqrt(6.0)
 ETA0S = (0.0, 0.5, 1.0, 1.5, 2.0, 7.0)
 # physics-notes section 1: central-difference guideline, rounded as printed there

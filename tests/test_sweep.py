@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 
 from conftest import NPROC
-from viscocrack.workflows import lammps_env
+from viscocrack.workflows import launch
 from viscocrack.workflows.sweep import (SweepError, SweepProgress, deck_fingerprint, load_sweep,
                                         member_id, read_table, run_sweep)
 
@@ -40,8 +40,8 @@ W = [12, 14, 16, 18]
 
 
 def sweep_cmd(*args, np_: int = 0) -> list[str]:
-    cmd = [sys.executable, "-m", "viscocrack.workflows.sweep", *map(str, args)]
-    return [lammps_env.mpiexec(), "-n", str(np_)] + cmd if np_ else cmd
+    cmd = [sys.executable, "-m", "viscocrack.workflows.cli", "sweep", *map(str, args)]
+    return [launch.mpiexec(), "-n", str(np_)] + cmd if np_ else cmd
 
 
 def write(tmp_path, text, name="s.toml"):

@@ -4,20 +4,11 @@ Every expected value below is a literal copied from those documents (sections
 1, 2, 5 and 3's Yoffe / crack-line rows of the notes), with a tolerance matched
 to the digits quoted.
 """
-import importlib.util
-import pathlib
 
 import numpy as np
 import pytest
 
-try:
-    from viscocrack.workflows import theory as th
-except ImportError:   # running from the source tree, package not installed
-    _path = pathlib.Path(__file__).resolve().parents[1] / "workflows" / "theory.py"
-    _spec = importlib.util.spec_from_file_location("viscocrack_theory", _path)
-    th = importlib.util.module_from_spec(_spec)
-    _spec.loader.exec_module(th)
-
+from viscocrack.analysis import theory as th
 approx = pytest.approx
 
 
@@ -67,7 +58,7 @@ def test_rayleigh_speed():
     # matscipy hard-codes c_R = 0.563 for k = a = m = 1
     assert cR == approx(0.563, abs=5e-4)
     # the paper's 0.9325 is the root for c_L = 2 c_T (notes 5.1)
-    assert th.rayleigh_speed(2.0, 1.0) == approx(th.PAPER_CR_OVER_CT, abs=5e-5)
+    assert th.rayleigh_root(2.0, 1.0) == approx(th.PAPER_CR_OVER_CT, abs=5e-5)
     assert th.PAPER_CR_OVER_CT / th.CR_OVER_CT - 1 == approx(0.014, abs=1e-3)
 
 
@@ -275,7 +266,7 @@ def test_yoffe_speed():
     assert vY / th.wave_speed_R() == approx(0.684, abs=5e-4)
     # c_L = 2 c_T: 0.673 c_T = 0.722 c_R
     assert th.yoffe_speed(2.0, 1.0) == approx(0.673, abs=5e-4)
-    assert th.yoffe_speed(2.0, 1.0) / th.rayleigh_speed(2.0, 1.0) == approx(0.722, abs=5e-4)
+    assert th.yoffe_speed(2.0, 1.0) / th.rayleigh_root(2.0, 1.0) == approx(0.722, abs=5e-4)
 
 
 @pytest.mark.parametrize("frac,deg", [(0.6, 0.0), (0.7, 21.9), (0.8, 52.9), (0.85, 60.8), (0.9, 66.8)])
@@ -338,8 +329,8 @@ def test_table_I_consistency():
     E, nu, rho = t["E"], t["nu"], t["rho"]
     cT = np.sqrt(E / (2 * (1 + nu)) / rho)
     assert cT == approx(929, abs=0.5)
-    strain = th.rayleigh_speed(cT * np.sqrt(2 * (1 - nu) / (1 - 2 * nu)), cT)
-    stress = th.rayleigh_speed(cT * np.sqrt(2 / (1 - nu)), cT)
+    strain = th.rayleigh_root(cT * np.sqrt(2 * (1 - nu) / (1 - 2 * nu)), cT)
+    stress = th.rayleigh_root(cT * np.sqrt(2 / (1 - nu)), cT)
     assert strain == approx(875, abs=0.5)
     assert stress == approx(859, abs=0.5)
     assert strain * np.sqrt(3.7e9 / E) == approx(t["c_R"], rel=0.01)   # needs E ~ 3.7 GPa

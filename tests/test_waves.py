@@ -1,6 +1,6 @@
 """The waves scene (inputs/in.waves.lmp) through the real LAMMPS: wave speeds, the
 lattice dispersion, temporal damping and the attenuation of driven plane waves,
-against viscocrack.workflows.theory.  Lattice units K = m = a = 1."""
+against viscocrack.analysis.theory.  Lattice units K = m = a = 1."""
 
 from __future__ import annotations
 
@@ -8,10 +8,12 @@ import numpy as np
 import pytest
 
 from conftest import run_lmp
-from viscocrack.workflows import theory
+from viscocrack.analysis import theory
+from viscocrack.analysis import dispersion as D
 from viscocrack.workflows import waves as W
-from viscocrack.workflows.demo import deck_path
-from viscocrack.workflows.periodic import build_periodic, write_periodic_data
+from viscocrack.workflows.deck import deck_path
+from viscocrack.workflows.periodic import build_periodic
+from viscocrack.workflows.datafile import write_periodic_data
 
 SPEED = {"L": theory.wave_speed_L(), "T": theory.wave_speed_T()}
 
@@ -51,7 +53,7 @@ def test_plain_lmp_standing_wave(tmp_path):
         "-var", "dt", "0.02", "-var", "out", "q.out"])
     rows = np.loadtxt(tmp_path / "q.out")
     assert rows[0, 2] == pytest.approx(1e-3, rel=1e-12)
-    z = W.prony_roots(rows[:, 2], 10)
+    z = D.prony_roots(rows[:, 2], 10)
     omega = abs(np.angle(z[0])) / 0.02
     w = np.sqrt(theory.branch_frequency_squared(k, "y", "T"))
     assert omega == pytest.approx(w, rel=1e-4)
@@ -102,7 +104,7 @@ def test_driven_wave_attenuation(tmp_path):
     alpha and Re k within 2 % of theory.damped_wavenumber (the dt error is 0.2 %),
     within 1e-4 of the same dispersion at the run's dt, both sides of the source
     alike; the paper's continuum alpha is 6 % lower at this frequency."""
-    p = W.DrivenWave(omega=0.6 * W.paper_omega_max(1.0), pol="L", eta0=1.0, window_time=20.0)
+    p = W.DrivenWave(omega=0.6 * D.paper_omega_max(1.0), pol="L", eta0=1.0, window_time=20.0)
     r = W.run_driven(p, tmp_path)
     k = complex(theory.damped_wavenumber(p.omega, "y", "L", 1.0))
     assert r.alpha == pytest.approx(k.imag, rel=2e-2)
@@ -119,7 +121,7 @@ def test_driven_wave_heun_moving_source(tmp_path):
     alpha and Re k match theory.damped_wavenumber itself within 1e-4 (4e-5 here); the
     same wave driven by a prescribed displacement (fix move, velocity Verlet) gives
     the k of the damped lattice dispersion at its dt within 1e-4."""
-    wm = W.paper_omega_max(1.0)
+    wm = D.paper_omega_max(1.0)
     r = W.run_driven(W.DrivenWave(omega=wm, pol="T", integrator="heun", phase=0.01,
                                   window_time=20.0), tmp_path / "heun")
     k = complex(theory.damped_wavenumber(wm, "y", "T", 1.0))
@@ -136,10 +138,10 @@ def test_driven_wave_heun_moving_source(tmp_path):
 @pytest.mark.parametrize("branch", ["L", "T"])
 def test_continuum_wavenumber_is_the_papers_formula(branch):
     w = np.linspace(0.01, 5, 50)
-    k = W.continuum_wavenumber(w, branch, eta0=0.7)
+    k = D.continuum_wavenumber(w, branch, eta0=0.7)
     assert np.allclose(k.imag, theory.paper_continuum_attenuation(w, branch, eta0=0.7), rtol=1e-12)
     # the paper's omega_max is where its alpha/omega peaks
-    wm = W.paper_omega_max(0.7)
+    wm = D.paper_omega_max(0.7)
     f = np.linspace(0.5, 1.5, 20001) * wm
     peak = f[np.argmax(theory.paper_continuum_attenuation(f, branch, eta0=0.7) / f)]
     assert peak == pytest.approx(wm, rel=1e-4)
@@ -149,39 +151,39 @@ def test_continuum_wavenumber_is_the_papers_formula(branch):
 def test_lattice_meets_continuum_at_long_wavelength(branch):
     """theory.damped_wavenumber -> the continuum as omega -> 0 (eta0 = 1): within 0.5 %
     at 0.1 omega_max and 0.05 % at 0.01 omega_max, but 9 % apart at 0.8 omega_max."""
-    wm = W.paper_omega_max(1.0)
+    wm = D.paper_omega_max(1.0)
     for f, tol in ((0.01, 5e-4), (0.1, 5e-3)):
         kl = complex(theory.damped_wavenumber(f * wm, "y", branch, 1.0))
-        kc = complex(W.continuum_wavenumber(f * wm, branch, 1.0))
+        kc = complex(D.continuum_wavenumber(f * wm, branch, 1.0))
         assert kl.imag == pytest.approx(kc.imag, rel=tol)
         assert kl.real == pytest.approx(kc.real, rel=tol)
     kl = complex(theory.damped_wavenumber(0.8 * wm, "y", branch, 1.0))
-    assert kl.imag / complex(W.continuum_wavenumber(0.8 * wm, branch, 1.0)).imag - 1 > 0.05
+    assert kl.imag / complex(D.continuum_wavenumber(0.8 * wm, branch, 1.0)).imag - 1 > 0.05
 
 
 @pytest.mark.parametrize("integrator", ["verlet", "heun"])
 def test_discrete_dispersion_tends_to_the_exact_one(integrator):
     w = 1.0
     k0 = complex(theory.damped_wavenumber(w, "y", "L", 1.0))
-    errs = [abs(W.discrete_damped_wavenumber(w, "L", 1.0, dt, integrator) / k0 - 1)
+    errs = [abs(D.discrete_damped_wavenumber(w, "L", 1.0, dt, integrator) / k0 - 1)
             for dt in (0.02, 0.01)]
     order = np.log2(errs[0] / errs[1])
     assert order == pytest.approx(1.0 if integrator == "verlet" else 2.0, abs=0.1)
-    s = W.discrete_mode_roots(1.3, "T", 0.5, 1e-4, integrator)
-    assert np.allclose(s, W.discrete_mode_roots(1.3, "T", 0.5), rtol=1e-3)
+    s = D.discrete_mode_roots(1.3, "T", 0.5, 1e-4, integrator)
+    assert np.allclose(s, D.discrete_mode_roots(1.3, "T", 0.5), rtol=1e-3)
 
 
 def test_prony_recovers_two_roots():
     z = np.array([0.97 * np.exp(0.05j), 0.97 * np.exp(-0.05j)])
     n = np.arange(0, 400, 5)
     q = np.real(0.3 * z[0] ** n + 0.3 * z[1] ** n)
-    assert np.allclose(np.sort_complex(W.prony_roots(q, 5)), np.sort_complex(z), rtol=1e-10)
+    assert np.allclose(np.sort_complex(D.prony_roots(q, 5)), np.sort_complex(z), rtol=1e-10)
 
 
 def test_pulse_speed_tends_to_c():
     for pol in ("L", "T"):
-        assert W.pulse_centroid_speed(pol, width=100.0) == pytest.approx(SPEED[pol], rel=2e-5)
-        assert W.pulse_centroid_speed(pol, width=3.0) < SPEED[pol]
+        assert D.pulse_centroid_speed(pol, width=100.0) == pytest.approx(SPEED[pol], rel=2e-5)
+        assert D.pulse_centroid_speed(pol, width=3.0) < SPEED[pol]
 
 
 # ---- bad input ----------------------------------------------------------------------

@@ -1,5 +1,5 @@
 """Lattices, decks, running LAMMPS, sweeps and the command line of viscocrack."""
 
-from .lammps_env import open_lammps, plugin_dir, plugin_path
+from .launch import open_lammps, plugin_dir, plugin_path
 
 __all__ = ["open_lammps", "plugin_dir", "plugin_path"]

@@ -1,30 +1,240 @@
-"""The ``viscocrack`` command line."""
+"""The ``viscocrack`` command line: the top of the house, one sub-command per job.
+
+``run`` (one crack run; its flags are the fields of
+:class:`~viscocrack.workflows.params.CrackParams`), ``analyze`` (redo a run's report),
+``sweep`` (many runs, serial or an MPI ensemble), ``reproduce`` (the paper's figures),
+``demo`` and ``info``.  Exit status: 0 done, 1 a run or some sweep members failed,
+2 bad input (named in one line, nothing started), 128 + signal when interrupted.
+"""
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import pathlib
 import sys
+import time
+import typing
+
+from . import launch
+from .demo import DemoParams, run_demo
+from .params import CrackParams
+from .report import write_report
+from .reproduce import FIGURES, make_figures, run_reproduction, sweep_file
+from .rundir import RunDirError
+from .run import RunFailed, resume_crack, run_crack
+from .sweep import (FAILED, FINISHED, SweepError, SweepInterrupted, launcher_rank0, load_sweep,
+                    member_states, read_table, run_sweep)
+
+__all__ = ["main", "build_parser"]
 
 
-def CrackParamsDefaults():
-    from .scene import CrackParams
-
-    return CrackParams()
+def _say(msg: str) -> None:
+    print(msg, file=sys.stderr)
 
 
 def _print_summary(summary: dict) -> None:
     keys = ("delta", "terminal_velocity_cR", "terminal_velocity_err_cR", "terminal_velocity_cT",
-            "ran_by_itself", "branched", "n_tips", "broken_bonds", "grip_breaks",
-            "energy_balance_residual", "wall_time_s",
+            "terminal_velocity_withheld", "ran_by_itself", "branched", "n_tips", "broken_bonds",
+            "grip_breaks", "energy_balance_residual", "run_state", "steps", "wall_time_s",
             "matom_steps_per_s", "run_dir")
     for k in keys:
-        if k in summary:
+        if k in summary and summary[k] is not None:
             v = summary[k]
             print(f"  {k}: {v:.4g}" if isinstance(v, float) else f"  {k}: {v}")
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="viscocrack", description=__doc__)
+# ---- run ---------------------------------------------------------------------------------
+def _field_type(f: dataclasses.Field):
+    hint = typing.get_type_hints(CrackParams)[f.name]
+    args = [a for a in typing.get_args(hint) if a is not type(None)]
+    return args[0] if args else hint
+
+
+def _add_param_flags(p: argparse.ArgumentParser) -> None:
+    """One flag per CrackParams field, from its metadata (help, choices, flag name)."""
+    for f in dataclasses.fields(CrackParams):
+        meta = f.metadata
+        flag = meta.get("cli", "--" + f.name.replace("_", "-"))
+        kind = _field_type(f)
+        default = f.default
+        if kind is bool:
+            p.add_argument(flag, dest=f.name, action="store_true", help=meta["help"])
+            continue
+        shown = "none" if default is None else default
+        kw = {"choices": meta["choices"]} if "choices" in meta else {}
+        p.add_argument(flag, dest=f.name, type=kind, default=default, metavar=f.name.upper()
+                       if "choices" not in meta else None,
+                       help=f"{meta['help']} (default {shown})", **kw)
+
+
+def _run_main(args) -> int:
+    try:
+        if args.resume:
+            summary = resume_crack(args.resume, np=args.np, progress=not args.quiet)
+        else:
+            values = {f.name: getattr(args, f.name) for f in dataclasses.fields(CrackParams)}
+            summary = run_crack(CrackParams(**values), args.output, np=args.np,
+                                progress=not args.quiet, overwrite=args.overwrite)
+    except RunFailed as exc:
+        _say(f"viscocrack run: {exc}")
+        return 1
+    except ValueError as exc:           # CrackParams, np, RunDirError: bad input
+        _say(f"viscocrack run: {exc}")
+        return 2
+    except KeyboardInterrupt:
+        _say("viscocrack run: interrupted; continue with --resume")
+        return 130
+    for w in summary.get("warnings") or []:
+        _say(f"warning: {w}")
+    _print_summary(summary)
+    return 0
+
+
+def _analyze_main(args) -> int:
+    try:
+        summary = write_report(args.run_dir, echo=_say)
+    except (RunDirError, ValueError, OSError) as exc:
+        _say(f"viscocrack analyze: {exc}")
+        return 2
+    _print_summary(summary)
+    return 0
+
+
+# ---- sweep -------------------------------------------------------------------------------
+def _add_sweep_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("file", help="sweep file (.toml; .yaml with PyYAML)")
+    p.add_argument("-o", "--output", default=None,
+                   help="output folder (default: the file's [sweep] output, else "
+                        "runs/sweeps/NAME)")
+    p.add_argument("--ranks-per-run", type=int, default=1, metavar="K",
+                   help="MPI ranks per member (ensemble: the job's ranks must be a multiple of K)")
+    p.add_argument("--retry-failed", action="store_true", help="rerun members that failed before")
+    p.add_argument("--rerun-stale", action="store_true",
+                   help="rerun finished members that ran with another in.crack.lmp")
+    p.add_argument("--mode", choices=("auto", "serial", "mpi"), default="auto",
+                   help="auto (default): ensemble when started by mpiexec, else serial")
+    p.add_argument("--list", action="store_true",
+                   help="list the members, their ids and states, and run nothing")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress line")
+
+
+def _sweep_main(args) -> int:
+    """0 all members finished, 1 some failed (recorded in the table), 2 bad sweep file
+    or setup, 128 + signal when interrupted."""
+    rank0 = launcher_rank0()
+    try:
+        if args.list:
+            sweep = load_sweep(args.file, args.output)
+            if rank0:
+                states = member_states(sweep)
+                print(f"sweep {sweep.name}: {len(sweep.members)} members, output {sweep.output}")
+                for m in sweep.members:
+                    note = f"  ({m.error})" if m.error else ""
+                    print(f"  {m.id}  {states[m.id]:8s}  {m.label}{note}")
+            return 0
+        out = run_sweep(args.file, args.ranks_per_run, args.retry_failed, not args.quiet,
+                        output=args.output, mode=args.mode, rerun_stale=args.rerun_stale)
+    except SweepError as exc:
+        if rank0:
+            _say(f"viscocrack sweep: {exc}")
+        return 2
+    except SweepInterrupted as exc:
+        return 128 + exc.signum
+    table = read_table(out)
+    n_fail = int((table["status"] == FAILED).sum())
+    n_done = int((table["status"] == FINISHED).sum())
+    if rank0:
+        print(f"sweep: {n_done} finished, {n_fail} failed of {len(table['id'])}; "
+              f"table {out / 'table.h5'}")
+    return 1 if n_fail else 0
+
+
+# ---- reproduce ---------------------------------------------------------------------------
+def _add_reproduce_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--quick", action="store_true",
+                   help="the reduced *_quick.toml sweeps (about 15 minutes on one core)")
+    p.add_argument("-o", "--output", default=None,
+                   help="output folder (default runs/reproduce or runs/reproduce-quick)")
+    p.add_argument("--figures", default=",".join(FIGURES),
+                   help=f"comma-separated subset of {','.join(FIGURES)} (noise draws "
+                        "noise.png and noise_cr.png)")
+    p.add_argument("--ranks-per-run", type=int, default=1, metavar="K")
+    p.add_argument("--retry-failed", action="store_true")
+    p.add_argument("--rerun-stale", action="store_true",
+                   help="rerun finished members that ran with another in.crack.lmp")
+    p.add_argument("--mode", choices=("auto", "serial", "mpi"), default="auto")
+    p.add_argument("--plot-only", action="store_true",
+                   help="draw the figures from what the sweeps have finished; run nothing")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress line")
+
+
+def _reproduce_main(args) -> int:
+    """0 ok, 2 bad arguments or output folder."""
+    figs = [f.strip() for f in args.figures.split(",") if f.strip()]
+    bad = [f for f in figs if f not in FIGURES]
+    if bad:
+        _say(f"viscocrack reproduce: unknown figure(s) {bad}; choose from {FIGURES}")
+        return 2
+    out = pathlib.Path(args.output or ("runs/reproduce-quick" if args.quick else "runs/reproduce"))
+    try:
+        if args.plot_only:
+            folders = {f: out / load_sweep(sweep_file(f, args.quick)).name for f in figs}
+            folders = {f: d for f, d in folders.items() if (d / "table.h5").is_file()}
+        else:
+            folders = run_reproduction(out, args.quick, figures=figs,
+                                       ranks_per_run=args.ranks_per_run,
+                                       retry_failed=args.retry_failed,
+                                       progress=not args.quiet, mode=args.mode,
+                                       rerun_stale=args.rerun_stale)
+    except (SweepError, RunDirError, FileNotFoundError) as exc:
+        _say(f"viscocrack reproduce: {exc}")
+        return 2
+    except SweepInterrupted as exc:
+        return 128 + exc.signum
+    if not launcher_rank0():  # ensemble: rank 0 draws
+        return 0
+    nums = make_figures(folders, out, tag="(--quick)" if args.quick else "")
+    print(f"figures and numbers.json in {out}")
+    if nums.get("noise_cr", {}).get("message"):
+        print(f"  {nums['noise_cr']['message']}")
+    fit = nums.get("collapse", {}).get("fit")
+    if fit:
+        print(f"  collapse fit (v < {fit['vmax_cR']:g} c_R, {fit['n']} points): slope "
+              f"{fit['slope']:.4g}, intercept {fit['intercept']:.4g}, R^2 {fit['r2']:.4f}, "
+              f"x0 {fit['x0']:.4g} vs Griffith {fit['griffith_x0']:.4g}")
+    return 0
+
+
+# ---- demo, info ----------------------------------------------------------------------------
+def _demo_main(args) -> int:
+    kw = {"np": args.np} | ({"steps": args.steps} if args.steps else {})
+    out = args.output or f"runs/demo-{time.strftime('%Y%m%d-%H%M%S')}"
+    try:
+        summary = run_demo(DemoParams(**kw), out)
+    except (ValueError, RuntimeError) as exc:
+        _say(f"viscocrack demo: {exc}")
+        return 2 if isinstance(exc, ValueError) else 1
+    print(f"run folder: {out}")
+    for key in ("delta", "broken_bonds", "crack_top_y", "strip_top_y", "wall_time_s",
+                "matom_steps_per_s"):
+        print(f"  {key}: {summary[key]}")
+    return 0
+
+
+def _info_main(args) -> int:
+    import viscocrack
+
+    print(f"viscocrack {viscocrack.__version__}")
+    print(f"lammps wheel {launch.check_lammps_version()} (plugin built for "
+          f"{viscocrack.LAMMPS_BUILD_VERSION})")
+    print(f"plugin {launch.plugin_path()}")
+    return 0
+
+
+# ---- the parser ------------------------------------------------------------------------------
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="viscocrack", description=__doc__.split("\n\n")[0])
     sub = parser.add_subparsers(dest="command", required=True)
     sub.add_parser("info", help="show the LAMMPS and plugin this installation uses")
     demo = sub.add_parser("demo", help="run the demonstration crack (plain deck in.demo.lmp)")
@@ -32,115 +242,38 @@ def main(argv: list[str] | None = None) -> int:
     demo.add_argument("--np", type=int, default=1, help="MPI ranks (mpiexec -n NP)")
     demo.add_argument("--steps", type=int, default=None, help="time steps")
     run = sub.add_parser("run", help="run the crack scene (default: the paper's 50 x 275 strip)")
-    d = CrackParamsDefaults()
-    run.add_argument("--W", type=int, default=d.W, help=f"nodes across the strip (default {d.W})")
-    run.add_argument("--L", type=int, default=d.L, help=f"nodes along the strip (default {d.L})")
-    run.add_argument("--eta0", type=float, default=d.eta0, help=f"dashpot constant (default {d.eta0})")
-    run.add_argument("--strain", type=float, default=d.strain,
-                     help=f"pre-strain eps_x of the strip (default {d.strain})")
-    run.add_argument("--u-th", type=float, default=d.u_th, help=f"breaking threshold (default {d.u_th})")
-    run.add_argument("--dt", type=float, default=d.dt, help=f"time step (default {d.dt})")
-    run.add_argument("--dt-force", action="store_true", help="run even if dt exceeds dt_crit")
-    run.add_argument("--tmax", type=float, default=d.tmax, help=f"time limit (default {d.tmax:g})")
-    run.add_argument("--seed-speed", type=float, default=d.seed_speed,
-                     help=f"speed of the seed cut (default {d.seed_speed})")
-    run.add_argument("--seed-length", type=float, default=None,
-                     help="stop cutting at this seed length (default: when the crack runs)")
-    run.add_argument("--break", dest="break_mode", choices=("both", "tension"), default="both")
-    run.add_argument("--integrator", choices=("verlet", "heun"), default=d.integrator,
-                     help="verlet (LAMMPS fix nve) or heun (the paper's, 2 force evaluations/step)")
-    run.add_argument("--noise-xi", type=float, default=d.noise_xi,
-                     help="noise amplitude xi: <g.g> = xi T per step (default 0: none)")
-    run.add_argument("--noise-T", type=float, default=d.noise_T, help=f"noise temperature (default {d.noise_T:g})")
-    run.add_argument("--noise-seed", type=int, default=d.noise_seed, help="noise seed")
-    run.add_argument("--dump-every", type=int, default=d.dump_every,
-                     help=f"atom dump cadence in steps, 0 for none (default {d.dump_every})")
+    _add_param_flags(run)
     run.add_argument("--np", type=int, default=1, help="MPI ranks (mpiexec -n NP)")
     run.add_argument("-o", "--output", default=None, help="run folder (default: runs/crack-<time>)")
+    run.add_argument("--overwrite", action="store_true",
+                     help="replace the run in the --output folder if it holds one")
     run.add_argument("-q", "--quiet", action="store_true", help="no progress line")
     run.add_argument("--resume", metavar="RUN_DIR", default=None,
                      help="continue an interrupted run from its newest restart file "
-                          "(parameters from its params.json)")
-    from .reproduce import add_reproduce_parser, reproduce_main
-    from .sweep import add_sweep_parser, sweep_main
-
-    add_sweep_parser(sub)
-    add_reproduce_parser(sub)
+                          "(parameters from its params.json; other flags are ignored)")
     ana = sub.add_parser("analyze", help="regenerate pictures, summary and results.h5 of a run")
     ana.add_argument("run_dir")
-    args = parser.parse_args(argv)
-    if args.command == "sweep":
-        return sweep_main(args)
-    if args.command == "reproduce":
-        return reproduce_main(args)
-    if args.command == "run":
-        from .run import RunFailed, run_crack
-        from .scene import CrackParams
+    sw = sub.add_parser(
+        "sweep", help="run or resume a sweep file (serially, or under mpiexec as an ensemble)",
+        description="Run the members of a sweep file (TOML; see docs/sweeps.md), skipping the "
+                    "ones already finished or failed.  Under `mpiexec -n N` the members run "
+                    "in-process on groups of --ranks-per-run ranks.")
+    _add_sweep_arguments(sw)
+    rep = sub.add_parser(
+        "reproduce", help="regenerate the paper's figures from the repro_*.toml sweeps",
+        description="Run (or resume) inputs/sweeps/repro_{" + ",".join(FIGURES) + "}[_quick].toml "
+                    "and draw their figures with numbers.json (docs/REPRODUCTION.md).")
+    _add_reproduce_arguments(rep)
+    return parser
 
-        if args.resume:
-            import json
-            import pathlib
 
-            fields = json.loads((pathlib.Path(args.resume) / "params.json").read_text())
-            keep = {k: v for k, v in fields.items() if k in CrackParams.__dataclass_fields__}
-            try:
-                summary = run_crack(CrackParams(**keep), args.resume, np=args.np,
-                                    progress=not args.quiet, resume=True)
-            except (RunFailed, FileNotFoundError) as exc:
-                print(f"viscocrack run: {exc}", file=sys.stderr)
-                return 1
-            _print_summary(summary)
-            return 0
+_COMMANDS = {"run": _run_main, "analyze": _analyze_main, "sweep": _sweep_main,
+             "reproduce": _reproduce_main, "demo": _demo_main, "info": _info_main}
 
-        try:
-            params = CrackParams(W=args.W, L=args.L, eta0=args.eta0, strain=args.strain,
-                                 u_th=args.u_th, dt=args.dt, dt_force=args.dt_force,
-                                 tmax=args.tmax, seed_speed=args.seed_speed,
-                                 seed_length=args.seed_length, break_mode=args.break_mode,
-                                 dump_every=args.dump_every, integrator=args.integrator,
-                                 noise_xi=args.noise_xi, noise_T=args.noise_T,
-                                 noise_seed=args.noise_seed)
-        except ValueError as exc:
-            print(f"viscocrack run: {exc}", file=sys.stderr)
-            return 2
-        try:
-            summary = run_crack(params, args.output, np=args.np, progress=not args.quiet)
-        except RunFailed as exc:
-            print(f"viscocrack run: {exc}", file=sys.stderr)
-            return 1
-        _print_summary(summary)
-        return 0
-    if args.command == "analyze":
-        from .report import write_report
 
-        try:
-            _print_summary(write_report(args.run_dir))
-        except (FileNotFoundError, ValueError) as exc:
-            print(f"viscocrack analyze: {exc}", file=sys.stderr)
-            return 2
-        return 0
-    if args.command == "demo":
-        import time
-
-        from .demo import DemoParams, run_demo
-
-        kw = {"np": args.np} | ({"steps": args.steps} if args.steps else {})
-        out = args.output or f"runs/demo-{time.strftime('%Y%m%d-%H%M%S')}"
-        summary = run_demo(DemoParams(**kw), out)
-        print(f"run folder: {out}")
-        for key in ("delta", "broken_bonds", "crack_top_y", "strip_top_y", "wall_time_s",
-                    "matom_steps_per_s"):
-            print(f"  {key}: {summary[key]}")
-        return 0
-    if args.command == "info":
-        from . import lammps_env
-        import viscocrack
-
-        print(f"viscocrack {viscocrack.__version__}")
-        print(f"lammps wheel {lammps_env.check_lammps_version()} (plugin built for "
-              f"{viscocrack.LAMMPS_BUILD_VERSION})")
-        print(f"plugin {lammps_env.plugin_path()}")
-    return 0
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    return _COMMANDS[args.command](args)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -1,8 +1,8 @@
 """The demonstration scene: a small pre-strained strip with a seed cut, run with the
 plain deck ``inputs/in.demo.lmp``, and a picture of the crack from its broken bonds.
 
-Until the crack scene (seed-crack protocol, tip tracking) lands this is the main job:
-it shows the plugin, the deck and the event file working end to end.
+The plain deck shows the plugin, a data file and the event file working end to end,
+with no Python between LAMMPS and its files (``viscocrack demo``).
 """
 
 from __future__ import annotations
@@ -15,10 +15,17 @@ import time
 
 import numpy as np
 
-from . import lammps_env, theory
-from .lattice import StripParams, build_strip, write_data
+from viscocrack.analysis import theory
+from viscocrack.analysis.figures import plot_crack
+from viscocrack.analysis.files import atomic_savefig
+from viscocrack.analysis.readers import read_events
 
-__all__ = ["DemoParams", "run_demo", "deck_path"]
+from . import launch
+from .deck import deck_path
+from .lattice import StripParams, build_strip
+from .datafile import write_data
+
+__all__ = ["DemoParams", "run_demo"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -48,15 +55,6 @@ class DemoParams:
             raise ValueError(f"DemoParams.steps = {self.steps} is out of range: need steps >= 1")
 
 
-def deck_path(name: str = "in.demo.lmp") -> pathlib.Path:
-    """An input deck installed with the package (also in the source tree's inputs/)."""
-    here = pathlib.Path(__file__).resolve().parent.parent
-    for base in (here / "inputs", here.parent / "inputs"):
-        if (base / name).is_file():
-            return base / name
-    raise FileNotFoundError(f"input deck {name} not found next to the viscocrack package")
-
-
 def run_demo(params: DemoParams, outdir: str | pathlib.Path) -> dict:
     """Write the data file, run the deck with ``lmp`` (under ``mpiexec`` if np > 1),
     draw ``crack.png`` and write ``summary.json`` into ``outdir``."""
@@ -70,19 +68,18 @@ def run_demo(params: DemoParams, outdir: str | pathlib.Path) -> dict:
     strip = dataclasses.replace(strip, bond_types=types)
     write_data(strip, out / "demo.data", bond_types=2)
 
-    cmd = [lammps_env.lmp_executable(), "-in", str(deck_path()), "-log", "log.lammps"]
+    cmd = [launch.lmp_executable(), "-in", str(deck_path("in.demo.lmp")), "-log", "log.lammps"]
     for k, v in (("data", "demo.data"), ("eta0", params.eta0), ("uth", params.u_th),
                  ("dt", params.dt), ("steps", params.steps)):
         cmd += ["-var", k, str(v)]
     if params.np > 1:
-        cmd = [lammps_env.mpiexec(), "-n", str(params.np)] + cmd
+        cmd = [launch.mpiexec(), "-n", str(params.np)] + cmd
     t0 = time.perf_counter()
-    proc = subprocess.run(cmd, cwd=out, env=lammps_env.lammps_environment())
+    proc = subprocess.run(cmd, cwd=out, env=launch.lammps_environment())
     wall = time.perf_counter() - t0
     if proc.returncode != 0:
         raise RuntimeError(f"LAMMPS failed (exit {proc.returncode}); see {out / 'log.lammps'}")
 
-    from viscocrack.analysis.readers import read_events
 
     events = read_events(out / "events.txt")
     summary = {
@@ -105,8 +102,6 @@ def _plot(strip, events, path, summary):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from viscocrack.analysis.files import atomic_savefig
-    from viscocrack.analysis.tips import plot_crack
 
     fig, ax = plt.subplots(figsize=(3.2, 8))
     plot_crack(events, lattice_positions=strip.positions, ax=ax)

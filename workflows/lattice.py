@@ -102,16 +102,13 @@ that moves the grips by ``dx`` during the run needs ``box_margin*a > dx``.
 
 from __future__ import annotations
 
-import contextlib
 import math
-import numbers
-import os
-import tempfile
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Literal
 
 import numpy as np
+
+from viscocrack.analysis import checks
 
 __all__ = [
     "ATOM_TYPES",
@@ -127,7 +124,6 @@ __all__ = [
     "centre_x",
     "expected_counts",
     "max_prestrain",
-    "write_data",
 ]
 
 #: Atom type of each group (see the module docstring).
@@ -242,24 +238,15 @@ def expected_counts(W, L, orientation="paper"):
 
 
 def _bad(name, value, need):
-    return ValueError(f"StripParams.{name} = {value!r} is out of range: need {need}")
+    return checks.fail("StripParams", name, value, need)
 
 
 def _as_int(name, value, need):
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
-        raise ValueError(
-            f"StripParams.{name} = {value!r} is not an integer: need {need}"
-        )
-    return int(value)
+    return checks.as_int("StripParams", name, value, need=need)
 
 
 def _as_float(name, value, need):
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise ValueError(f"StripParams.{name} = {value!r} is not a number: need {need}")
-    value = float(value)
-    if not math.isfinite(value):
-        raise _bad(name, value, need)
-    return value
+    return checks.as_float("StripParams", name, value, need=need)
 
 
 @dataclass(frozen=True)
@@ -654,116 +641,3 @@ def bonds_crossing_centre(strip: Strip) -> np.ndarray:
         Sorted bond indices.
     """
     return _crossing(strip.reference_positions, strip.bonds, strip.centre_x)
-
-
-# ---------------------------------------------------------------------------
-# LAMMPS data file
-# ---------------------------------------------------------------------------
-
-
-def _data_text(strip, n_bond_types, comment):
-    p = strip.params
-    title = (
-        f"# viscocrack triangular strip: W={p.W} L={p.L} a={p.a!r} "
-        f"orientation={p.orientation} grip_columns={p.grip_columns} "
-        f"prestrain={p.prestrain!r} seed_bond_type={p.seed_bond_type} "
-        f"box_margin={p.box_margin!r}"
-    )
-    if comment:
-        title += f" | {comment}"
-    (xlo, xhi), (ylo, yhi), (zlo, zhi) = strip.box.tolist()
-    names = {t: name for name, t in ATOM_TYPES.items()}
-    out = [
-        title,
-        "",
-        f"{strip.n_atoms} atoms",
-        f"{N_ATOM_TYPES} atom types",
-        f"{strip.n_bonds} bonds",
-        f"{n_bond_types} bond types",
-        "",
-        f"{xlo!r} {xhi!r} xlo xhi",
-        f"{ylo!r} {yhi!r} ylo yhi",
-        f"{zlo!r} {zhi!r} zlo zhi",
-        "",
-        "Masses",
-        "",
-    ]
-    out += [f"{t} {p.mass!r}  # {names[t]}" for t in range(1, N_ATOM_TYPES + 1)]
-    out += ["", "Atoms  # bond", ""]
-    out += [
-        f"{n + 1} 1 {t} {x!r} {y!r} 0.0"
-        for n, (t, (x, y)) in enumerate(zip(strip.types.tolist(), strip.positions.tolist()))
-    ]
-    out += ["", "Bonds", ""]
-    out += [
-        f"{b + 1} {t} {u + 1} {v + 1}"
-        for b, (t, (u, v)) in enumerate(zip(strip.bond_types.tolist(), strip.bonds.tolist()))
-    ]
-    out.append("")
-    return "\n".join(out)
-
-
-def write_data(
-    strip: Strip,
-    path: str | os.PathLike,
-    *,
-    bond_types: int | None = None,
-    comment: str | None = None,
-) -> Path:
-    """Write ``strip`` as a LAMMPS data file for ``atom_style bond``.
-
-    Atoms lines are ``atom-ID molecule-ID atom-type x y z`` with molecule-ID 1
-    and z = 0; Bonds lines are ``bond-ID bond-type atom1 atom2`` with
-    ``atom1 < atom2``. Coordinates are written with Python's round-trip
-    ``repr``, so they read back bit for bit. The box is ``strip.box``; read
-    it with ``dimension 2`` and ``boundary f f p``. The file is written to a
-    temporary file in the same directory and moved into place with
-    ``os.replace``, so an interrupted write leaves no partial file. The new
-    file has mode 0o644.
-
-    Parameters
-    ----------
-    strip : Strip
-        The strip to write.
-    path : str or os.PathLike
-        Destination file.
-    bond_types : {1, 2}, optional
-        Number of bond types in the header. The default is 2 if
-        ``strip.params.seed_bond_type`` is set, else 1. 1 is an error when the
-        strip has bonds of type 2.
-    comment : str, optional
-        A single line appended to the title line. The title line always
-        records the strip parameters.
-
-    Returns
-    -------
-    pathlib.Path
-        ``path``.
-    """
-    if bond_types is None:
-        bond_types = 2 if strip.params.seed_bond_type else 1
-    if isinstance(bond_types, bool) or bond_types not in (1, 2):
-        raise ValueError(f"write_data: bond_types = {bond_types!r} is not allowed: need 1 or 2")
-    if strip.n_bonds and int(strip.bond_types.max()) > bond_types:
-        raise ValueError(
-            f"write_data: bond_types = {bond_types} is out of range: the strip has "
-            f"bonds of type {int(strip.bond_types.max())} (seed_bond_type=True); need 2"
-        )
-    if comment is not None and ("\n" in comment or "\r" in comment):
-        raise ValueError("write_data: comment must be a single line")
-
-    text = _data_text(strip, bond_types, comment)
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(tmp)
-        raise
-    return path

@@ -8,14 +8,11 @@ six bonds; there are 3*nx*ny bonds in all.
 
 from __future__ import annotations
 
-import os
-import pathlib
-import tempfile
 from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["PeriodicLattice", "build_periodic", "write_periodic_data"]
+__all__ = ["PeriodicLattice", "build_periodic"]
 
 SQRT3 = np.sqrt(3.0)
 
@@ -69,35 +66,3 @@ def build_periodic(nx: int, ny: int, a: float = 1.0, strain: tuple[float, float]
     return PeriodicLattice(nx, ny, float(a), pos, bonds, box)
 
 
-def write_periodic_data(lat: PeriodicLattice, path: str | os.PathLike, mass: float = 1.0
-                        ) -> pathlib.Path:
-    """Write an ``atom_style bond`` data file (periodic x y, 2D), atomically."""
-    path = pathlib.Path(path)
-    n, m = len(lat.positions), len(lat.bonds)
-    lines = [
-        f"# periodic triangular lattice nx={lat.nx} ny={lat.ny} a={lat.a!r}",
-        "",
-        f"{n} atoms",
-        "1 atom types",
-        f"{m} bonds",
-        "1 bond types",
-        "",
-        f"0 {lat.box[0]!r} xlo xhi",
-        f"0 {lat.box[1]!r} ylo yhi",
-        "-0.5 0.5 zlo zhi",
-        "",
-        "Masses",
-        "",
-        f"1 {mass!r}",
-        "",
-        "Atoms # bond",
-        "",
-    ]
-    lines += [f"{k + 1} 1 1 {x!r} {y!r} 0.0" for k, (x, y) in enumerate(lat.positions.tolist())]
-    lines += ["", "Bonds", ""]
-    lines += [f"{k + 1} 1 {b0 + 1} {b1 + 1}" for k, (b0, b1) in enumerate(lat.bonds.tolist())]
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
-    with os.fdopen(fd, "w") as fh:
-        fh.write("\n".join(lines) + "\n")
-    os.replace(tmp, path)
-    return path

@@ -1,45 +1,41 @@
-"""Running the crack scene: data file, LAMMPS (one process or ``mpiexec -n N``), live
-progress, and the run folder with its pictures, summary and HDF5 results."""
+"""Running one crack run, the one way every caller does it (``viscocrack run``, the
+sweeps serial and MPI, the reproduction): its folder, the data file, LAMMPS (a child
+``lmp`` or ``mpiexec -n N lmp``, or in this process on an MPI communicator), the
+record of its parts in ``run.json``, and its report.
+
+Examples
+--------
+>>> from viscocrack.workflows.params import CrackParams
+>>> s = run_crack(CrackParams(W=20, L=40, strain=0.06, tmax=100.0, dump_every=0),
+...               tmp_dir / "demo", progress=False)                  # doctest: +SKIP
+>>> s["broken_bonds"] > 0                                            # doctest: +SKIP
+True
+"""
 
 from __future__ import annotations
 
-import json
-import math
+import contextlib
 import os
 import pathlib
-import signal
-import subprocess
 import sys
 import time
 
-from . import lammps_env
-from .demo import deck_path
-from .lattice import build_strip, write_data
-from .scene import CrackParams
+from viscocrack.analysis.files import write_json
 
-__all__ = ["run_crack", "new_run_dir", "last_step", "first_step", "run_logs", "latest_restart",
-           "explain_failure", "RunFailed"]
+from . import launch
+from .deck import CRACK_DECK, crack_deck_args, deck_path, parse_thermo
+from .lattice import build_strip
+from .datafile import write_data
+from .params import CrackParams
+from .report import write_report
+from .rundir import (RunDirError, end_segment, latest_restart, prepare_run_dir, read_params,
+                     run_logs, start_segment, truncate_after)
 
-THERMO_COLUMNS = ("Step", "Time", "KinEng", "E_bond", "c_kb[1]", "c_kb[2]", "c_kb[3]",
-                  "f_seed[1]", "f_seed[2]", "v_tip", "v_wnoise", "CPULeft")
+__all__ = ["run_crack", "resume_crack", "explain_failure", "RunFailed"]
 
 
 class RunFailed(RuntimeError):
     """LAMMPS stopped with an error; the files written so far are kept."""
-
-
-def new_run_dir(base: str | os.PathLike = "runs", prefix: str = "crack") -> pathlib.Path:
-    """A fresh folder ``base/prefix-YYYYmmdd-HHMMSS[-n]``."""
-    base = pathlib.Path(base)
-    stamp = time.strftime("%Y%m%d-%H%M%S")
-    for n in range(1000):
-        path = base / (f"{prefix}-{stamp}" + (f"-{n}" if n else ""))
-        try:
-            path.mkdir(parents=True)
-            return path
-        except FileExistsError:
-            continue
-    raise RuntimeError(f"could not make a new run folder under {base}")
 
 
 class _Progress:
@@ -56,7 +52,10 @@ class _Progress:
         self.t0 = time.perf_counter()
         self.last_print = 0.0
 
-    def update(self, row: dict) -> None:
+    def line(self, text: str) -> None:
+        row = parse_thermo(text)
+        if row is None:
+            return
         now = time.perf_counter() - self.t0
         crack = max(0.0, row["v_tip"] - self.y0) if row["v_tip"] > -1e299 else 0.0
         self.hist.append((now, crack))
@@ -80,162 +79,182 @@ class _Progress:
             print(file=self.stream)
 
 
-def _parse_thermo(line: str) -> dict | None:
-    parts = line.split()
-    if len(parts) != len(THERMO_COLUMNS):
-        return None
-    try:
-        return dict(zip(THERMO_COLUMNS, map(float, parts)))
-    except ValueError:
-        return None
-
-
 def run_crack(params: CrackParams, outdir: str | os.PathLike | None = None, *, np: int = 1,
-              progress: bool = True, analyze: bool = True, resume: bool = False) -> dict:
-    """Run the crack scene and write the run folder.
+              comm=None, progress: bool = True, analyze: bool = True,
+              overwrite: bool = False) -> dict | None:
+    """Run the crack scene into a new run folder and write its report.
 
     Parameters
     ----------
     params : CrackParams
         The scene (validated: bad values raised before anything is written).
     outdir : path, optional
-        Run folder; default a new folder under ``./runs/``.
+        Run folder: new or empty (default: a new folder under ``./runs/``).  A
+        folder that holds a run is refused unless ``overwrite``.
     np : int
-        MPI ranks; > 1 runs ``mpiexec -n np lmp``.
+        MPI ranks of a child LAMMPS (``mpiexec -n np lmp``); 1 <= np <= the cores
+        of this machine.
+    comm : mpi4py communicator, optional
+        Run LAMMPS in this process on ``comm`` instead (MPI ensembles); the folder
+        must have been prepared by rank 0 of ``comm`` (:func:`prepare_inputs`).
     progress : bool
-        Show the status line on stderr.
+        Show the status line on stderr (child runs).
     analyze : bool
         Write crack.png, velocity.png, summary.json and results.h5 afterwards.
-    resume : bool
-        Continue the run in ``outdir`` from its newest restart file (crack.restart.a/b,
-        written every restart_every steps) to its time limit; events are appended,
-        the log goes to log.resume.N.lammps.
+    overwrite : bool
+        Replace the run files of a folder that holds a run.
 
     Returns
     -------
-    dict
-        The summary (also in ``summary.json``).
+    dict or None
+        The summary (also in ``summary.json``), or ``run.json``'s totals if not
+        ``analyze``; None on the ranks of ``comm`` other than 0.
     """
-    if np < 1:
-        raise ValueError(f"np = {np} is out of range: need np >= 1")
-    out = pathlib.Path(outdir) if outdir is not None else new_run_dir()
-    out.mkdir(parents=True, exist_ok=True)
-    strip = build_strip(params.strip_params())
-    restart = None
-    if resume:
-        restart = latest_restart(out)
-        if restart is None:
-            raise FileNotFoundError(f"{out} has no restart file (crack.restart.a/b) to resume from")
-        n = len(list(out.glob("log.resume.*.lammps"))) + 1
-        log = f"log.resume.{n}.lammps"
+    _check_np(np)
+    if comm is None:
+        out = prepare_run_dir(outdir, overwrite=overwrite)
+        strip = prepare_inputs(params, out)
     else:
-        write_data(strip, out / "strip.data")
-        (out / "params.json").write_text(json.dumps(params.as_dict(), indent=2) + "\n")
-        log = "log.lammps"
+        out = pathlib.Path(outdir)
+        strip = build_strip(params.strip_params())
+    cmdargs = crack_deck_args(params, strip)
+    return _launch(params, out, strip, cmdargs, "log.lammps", np=np, comm=comm,
+                   progress=progress, analyze=analyze, resumed_from=None)
 
-    cmd = [lammps_env.lmp_executable(), "-in", str(deck_path("in.crack.lmp")),
-           "-log", log, "-nocite", "-var", "data", "strip.data"]
-    for k, v in params.deck_vars().items():
-        cmd += ["-var", k, v]
-    # the geometry of the seed and the stop comes from the strip as built, so that a
-    # resumed run (whose atoms have moved) uses the same line and far edge
-    x, y = strip.positions[:, 0], strip.positions[:, 1]
-    geometry = {"xcut": 0.5 * (x.min() + x.max()), "ycut": y.min(),
-                "ystop": y.max() - params.tip_margin,
-                "band": 0.5 * (x.max() - x.min()) - 3.0}
-    for k, v in geometry.items():
-        cmd += ["-var", k, repr(float(v))]
-    if restart is not None:
-        cmd += ["-var", "restart", restart.name]
-    if np > 1:
-        cmd = [lammps_env.mpiexec(), "-n", str(np)] + cmd
-    if params.dt_force and params.dt > params.dt_crit:
+
+def prepare_inputs(params: CrackParams, out: pathlib.Path):
+    """Write the files a crack run reads before LAMMPS starts; returns the strip."""
+    strip = build_strip(params.strip_params())
+    write_data(strip, out / "strip.data")
+    write_json(out / "params.json", params.as_dict())
+    return strip
+
+
+def resume_crack(outdir: str | os.PathLike, *, np: int = 1, progress: bool = True,
+                 analyze: bool = True) -> dict:
+    """Continue an interrupted crack run from its newest readable restart file.
+
+    The run goes on from that file's step and runs only the steps left (to its time
+    limit or until the crack reaches the far edge).  Events and dump frames written
+    after that step are dropped first (they are computed again), the log goes to
+    ``log.resume.N.lammps``, ``run.json`` gets one more part, and the report covers
+    the whole run (every log part).
+
+    Raises
+    ------
+    RunDirError
+        The folder is not a run, its ``params.json`` is unreadable, it has no readable
+        restart file, or the run had already finished.
+    """
+    _check_np(np)
+    out = pathlib.Path(outdir)
+    params = read_params(out)
+    logs = run_logs(out)
+    if logs and "viscocrack: done" in logs[-1].read_text(errors="replace"):
+        raise RunDirError(f"the run in {out} has finished ({logs[-1].name} ends with "
+                          "'viscocrack: done'): nothing to resume; `viscocrack analyze` "
+                          "redraws its report")
+    found = latest_restart(out)
+    if found is None:
+        raise RunDirError(f"{out} has no readable restart file (crack.restart.a/b) to resume "
+                          "from: the run stopped before its first restart; run it again")
+    restart, step = found
+    truncate_after(out, step)
+    strip = build_strip(params.strip_params())
+    log = f"log.resume.{len(list(out.glob('log.resume.*.lammps'))) + 1}.lammps"
+    cmdargs = crack_deck_args(params, strip, restart=restart.name)
+    return _launch(params, out, strip, cmdargs, log, np=np, comm=None, progress=progress,
+                   analyze=analyze, resumed_from=(restart.name, step))
+
+
+def _check_np(np) -> None:
+    cores = os.cpu_count() or 1
+    if isinstance(np, bool) or not isinstance(np, int) or not 1 <= np <= cores:
+        raise ValueError(f"np = {np!r} is out of range: need an integer 1 <= np <= {cores} "
+                         "(the cores of this machine; more ranks than cores run hundreds of "
+                         "times slower)")
+
+
+def _launch(params, out, strip, cmdargs, log, *, np, comm, progress, analyze, resumed_from):
+    if params.dt_force and params.dt > params.dt_crit and (comm is None or comm.Get_rank() == 0):
         print(f"WARNING: dt = {params.dt} exceeds dt_crit = {params.dt_crit:.4f}; running anyway "
               "(dt_force)", file=sys.stderr)
-
-    y_edges = strip.positions[:, 1]
-    bar = _Progress(float(y_edges.max() - y_edges.min()), float(y_edges.min())) if progress else None
+    leader = comm is None or comm.Get_rank() == 0
+    if leader:
+        start_segment(out, log=log, n_atoms=strip.n_atoms,
+                      np=np if comm is None else comm.Get_size(), resumed_from=resumed_from)
     t0 = time.perf_counter()
-    with open(out / "lammps.out", "a" if resume else "w") as screen:
-        # own process group: the wheel's lmp is a Python wrapper around the binary, and
-        # both must stop when this run is interrupted (Ctrl-C or SIGTERM)
-        proc = subprocess.Popen(cmd, cwd=out, env=lammps_env.lammps_environment(),
-                                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                                bufsize=1, start_new_session=True)
-        old_term = _on_sigterm_raise()
-        try:
-            for line in proc.stdout:
-                screen.write(line)
-                row = _parse_thermo(line)
-                if row is not None and bar is not None:
-                    bar.update(row)
-            rc = proc.wait()
-        except _Terminated:
-            _stop_group(proc)
-            raise KeyboardInterrupt from None
-        except BaseException:  # Ctrl-C, or a caller's own signal handler (sweeps)
-            _stop_group(proc)
-            raise
-        finally:
-            _restore_sigterm(old_term)
-            if bar is not None:
-                bar.close()
-    wall = time.perf_counter() - t0
-    if rc != 0:
-        raise RunFailed(_failure_message(out, params, rc))
-
-    steps = sum(last_step(p) - first_step(p) for p in run_logs(out))
-    run_info = {"wall_time_s": wall, "steps": steps, "n_atoms": strip.n_atoms, "np": np,
-                "matom_steps_per_s": strip.n_atoms * steps / wall / 1e6 if wall > 0 else math.nan}
-    (out / "run.json").write_text(json.dumps(run_info, indent=2) + "\n")
+    if comm is None:
+        _run_child(params, out, strip, cmdargs, log, np, progress, append=resumed_from is not None)
+    else:
+        _run_inprocess(params, out, cmdargs, log, comm)
+    if not leader:
+        return None
+    info = end_segment(out, time.perf_counter() - t0)
     if not analyze:
-        return run_info
-    from .report import write_report
-
+        return info
     summary = write_report(out)
     summary["run_dir"] = str(out)
     return summary
 
 
-class _Terminated(Exception):
-    """SIGTERM arrived while LAMMPS was running."""
+def _run_child(params, out, strip, cmdargs, log, np, progress, append):
+    cmd = [launch.lmp_executable(), "-in", str(deck_path(CRACK_DECK)), "-log", log,
+           "-nocite", *cmdargs]
+    if np > 1:
+        cmd = [launch.mpiexec(), "-n", str(np)] + cmd
+    y = strip.positions[:, 1]
+    bar = _Progress(float(y.max() - y.min()), float(y.min())) if progress else None
+    try:
+        rc = launch.stream_child(cmd, out, out / "lammps.out", append=append,
+                                 on_line=bar.line if bar else None)
+    finally:
+        if bar is not None:
+            bar.close()
+    if rc != 0:
+        raise RunFailed(explain_failure((out / "lammps.out").read_text(errors="replace"),
+                                        params, out, rc))
 
 
-def _on_sigterm_raise():
-    import threading
-
-    if threading.current_thread() is not threading.main_thread():
-        return None
-    if signal.getsignal(signal.SIGTERM) is not signal.SIG_DFL:
-        return None  # the caller handles SIGTERM itself (e.g. a sweep)
-
-    def handler(signum, frame):
-        raise _Terminated()
-
-    return signal.signal(signal.SIGTERM, handler)
-
-
-def _restore_sigterm(old) -> None:
-    if old is not None:
-        signal.signal(signal.SIGTERM, old)
-
-
-def _stop_group(proc: subprocess.Popen) -> None:
-    """Terminate LAMMPS and its wrapper (their process group), then kill if needed."""
-    for sig, wait in ((signal.SIGTERM, 10), (signal.SIGKILL, 10)):
+def _chdir(d: pathlib.Path, timeout: float = 30.0) -> None:
+    """chdir into a folder another rank just made (a network file system may show it
+    late)."""
+    t0 = time.perf_counter()
+    while True:
         try:
-            os.killpg(proc.pid, sig)
-        except ProcessLookupError:
+            os.chdir(d)
             return
-        try:
-            proc.wait(timeout=wait)
-            return
-        except subprocess.TimeoutExpired:
-            continue
+        except FileNotFoundError:
+            if time.perf_counter() - t0 > timeout:
+                raise
+            time.sleep(0.1)
 
 
-def _failure_message(out: pathlib.Path, params: CrackParams, rc: int) -> str:
-    return explain_failure((out / "lammps.out").read_text(), params, out, rc)
+def _run_inprocess(params, out, cmdargs, log, comm):
+    """LAMMPS on ``comm`` in this process; every rank raises RunFailed alike.  An
+    ``MPIAbortException`` (an error on one rank only: the others are stuck inside
+    LAMMPS) is raised on as it is, for the caller to abort."""
+    home = os.getcwd()
+    error = None
+    _chdir(out)  # the deck writes events.txt and restarts here: on every rank
+    lmp = None
+    try:
+        lmp = launch.open_lammps(["-screen", "lammps.out", *cmdargs], comm=comm, log=out / log)
+        lmp.file(str(deck_path(CRACK_DECK)))
+    except Exception as exc:   # noqa: BLE001 - reported below, on every rank
+        if type(exc).__name__ == "MPIAbortException" and comm.Get_size() > 1:
+            raise
+        error = exc
+    finally:
+        if lmp is not None:
+            with contextlib.suppress(Exception):
+                lmp.close()
+        os.chdir(home)
+    errors = [e for e in comm.allgather(None if error is None else f"{type(error).__name__}: "
+                                        f"{error}") if e]
+    if errors:
+        screen = (out / "lammps.out").read_text(errors="replace") if (out / "lammps.out").is_file() else ""
+        raise RunFailed(explain_failure(screen + "\n" + errors[0], params, out))
 
 
 def explain_failure(text: str, params: CrackParams, out: pathlib.Path, rc: int = 1) -> str:
@@ -251,34 +270,3 @@ def explain_failure(text: str, params: CrackParams, out: pathlib.Path, rc: int =
         return (f"the run blew up: atoms of an intact bond flew apart beyond the ghost cutoff "
                 f"({hint}); files written so far are kept in {out}:\n{tail}")
     return f"LAMMPS exited with {rc}; files kept in {out}:\n{tail}"
-
-
-def latest_restart(out: pathlib.Path) -> pathlib.Path | None:
-    """The newest of the run's periodic restart files, or None."""
-    files = [p for p in (out / "crack.restart.a", out / "crack.restart.b") if p.is_file()]
-    return max(files, key=lambda p: p.stat().st_mtime) if files else None
-
-
-def run_logs(out: pathlib.Path) -> list[pathlib.Path]:
-    """log.lammps and the logs of its resumed parts, in order."""
-    resumed = sorted(out.glob("log.resume.*.lammps"), key=lambda p: int(p.name.split(".")[2]))
-    return [p for p in [out / "log.lammps", *resumed] if p.is_file()]
-
-
-def first_step(log: pathlib.Path) -> int:
-    """First thermo step of a crack-deck log (0 if none)."""
-    for line in log.read_text().splitlines():
-        row = _parse_thermo(line)
-        if row is not None:
-            return int(row["Step"])
-    return 0
-
-
-def last_step(log: pathlib.Path) -> int:
-    """Last thermo step of a crack-deck log (0 if none)."""
-    last = 0
-    for line in log.read_text().splitlines():
-        row = _parse_thermo(line)
-        if row is not None:
-            last = int(row["Step"])
-    return last

@@ -12,6 +12,7 @@ References: ``reference/straight_cracks_paper.tex`` (Pla et al.) and
 ``reference/physics-notes.md`` (sections 1, 2, 5, 7), where the numbers tested
 in ``tests/test_theory.py`` are quoted.
 """
+import math
 from typing import NamedTuple
 
 import numpy as np
@@ -19,7 +20,7 @@ from scipy.optimize import brentq, minimize_scalar
 
 SQRT3 = np.sqrt(3.0)
 
-#: c_R / c_T for this lattice (c_L / c_T = sqrt(3)); see :func:`rayleigh_speed`.
+#: c_R / c_T for this lattice (c_L / c_T = sqrt(3)); see :func:`rayleigh_root`.
 CR_OVER_CT = 0.91940
 #: The value printed in the paper. It is the Rayleigh root for c_L/c_T = 2
 #: (nu = 1/3 put into the 3D plane-strain relation), not for this lattice.
@@ -97,7 +98,7 @@ def wave_speed_T(K=1.0, m=1.0, a=1.0):
     return a * np.sqrt(3 * K / (8 * m))
 
 
-def rayleigh_speed(c_L, c_T):
+def rayleigh_root(c_L, c_T):
     """Rayleigh speed of an isotropic solid with wave speeds c_L > c_T.
 
     Solves (2 - x)^2 = 4 sqrt(1 - x) sqrt(1 - x c_T^2/c_L^2), x = (c_R/c_T)^2,
@@ -117,14 +118,14 @@ def rayleigh_speed(c_L, c_T):
 
 def wave_speed_R(K=1.0, m=1.0, a=1.0):
     """Rayleigh speed of the lattice, 0.91940 c_T = 0.5630 [length/time]."""
-    return rayleigh_speed(wave_speed_L(K, m, a), wave_speed_T(K, m, a))
+    return rayleigh_root(wave_speed_L(K, m, a), wave_speed_T(K, m, a))
 
 
 # --- lattice dynamics --------------------------------------------------------
 
 def omega_max(K=1.0, m=1.0):
     """Largest phonon angular frequency sqrt(6 K/m) [1/time]."""
-    return np.sqrt(6 * K / m)
+    return math.sqrt(6.0 * K / m)
 
 
 def dynamical_matrix(k, K=1.0, m=1.0, a=1.0):
@@ -407,7 +408,7 @@ def yoffe_speed(c_L=None, c_T=None):
     h = 1e-3
     def curvature(v):
         return _hoop(h, v, c_L, c_T) - _hoop(0.0, v, c_L, c_T)
-    return brentq(curvature, 0.3 * c_T, rayleigh_speed(c_L, c_T) * (1 - 1e-6),
+    return brentq(curvature, 0.3 * c_T, rayleigh_root(c_L, c_T) * (1 - 1e-6),
                   xtol=1e-12)
 
 

@@ -1,4 +1,5 @@
-"""Finding and starting the LAMMPS that the viscocrack plugin was built for.
+"""Finding and starting the LAMMPS that the viscocrack plugin was built for, and
+stopping it: the one place that knows how LAMMPS processes are made and ended.
 
 The PyPI ``lammps`` wheel needs MPICH's ``libmpi.so.12`` (from the PyPI ``mpich``
 package) before ``import lammps`` works, reads ``lammps.plugins`` entry points only
@@ -10,11 +11,15 @@ wheel is the one the plugin was compiled against.
 
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import os
 import pathlib
 import shutil
+import signal
+import subprocess
 import sys
+import threading
 from importlib import metadata
 
 __all__ = [
@@ -28,6 +33,9 @@ __all__ = [
     "lammps_environment",
     "check_lammps_version",
     "open_lammps",
+    "stream_child",
+    "stop_group",
+    "terminate_descendants",
 ]
 
 PLUGIN_FILENAME = "viscocrackplugin.so"
@@ -45,7 +53,11 @@ def plugin_dir() -> str:
     str
         Absolute path; LAMMPS's autoloader loads every ``*plugin.so`` in it.
     """
-    return str(pathlib.Path(__file__).resolve().parent.parent / "plugins")
+    # next to the top-level package, which the build installs with the plugin (an
+    # editable install keeps the Python sources here in the source tree)
+    import viscocrack
+
+    return str(pathlib.Path(viscocrack.__file__).resolve().parent / "plugins")
 
 
 def plugin_path() -> pathlib.Path:
@@ -197,3 +209,95 @@ def open_lammps(
             "see the message above (a LAMMPS version mismatch prints one)"
         )
     return lmp
+
+
+# ---- child processes ---------------------------------------------------------------------
+class _Terminated(Exception):
+    """SIGTERM arrived while a child LAMMPS was running."""
+
+
+def _on_sigterm_raise():
+    if threading.current_thread() is not threading.main_thread():
+        return None
+    if signal.getsignal(signal.SIGTERM) is not signal.SIG_DFL:
+        return None  # the caller handles SIGTERM itself (e.g. a sweep)
+
+    def handler(signum, frame):
+        raise _Terminated()
+
+    return signal.signal(signal.SIGTERM, handler)
+
+
+def stop_group(proc: subprocess.Popen) -> None:
+    """Terminate a child and everything in its process group, then kill if needed."""
+    for sig, wait in ((signal.SIGTERM, 10), (signal.SIGKILL, 10)):
+        try:
+            os.killpg(proc.pid, sig)
+        except ProcessLookupError:
+            return
+        try:
+            proc.wait(timeout=wait)
+            return
+        except subprocess.TimeoutExpired:
+            continue
+
+
+def stream_child(cmd: list[str], cwd: pathlib.Path, screen: pathlib.Path, *, append: bool = False,
+                 on_line=None) -> int:
+    """Run ``cmd`` (LAMMPS, maybe under mpiexec) in its own process group, copy its
+    output to ``screen`` line by line (``on_line(line)`` sees each), and return its
+    exit code.  Ctrl-C or SIGTERM stop the whole group (the wheel's ``lmp`` is a
+    Python wrapper around the binary, mpiexec has proxies and ranks) and are raised
+    on as KeyboardInterrupt."""
+    with open(screen, "a" if append else "w") as out:
+        proc = subprocess.Popen(cmd, cwd=cwd, env=lammps_environment(), stdout=subprocess.PIPE,
+                                stderr=subprocess.STDOUT, text=True, bufsize=1,
+                                start_new_session=True)
+        old = _on_sigterm_raise()
+        try:
+            for line in proc.stdout:
+                out.write(line)
+                if on_line is not None:
+                    on_line(line)
+            return proc.wait()
+        except _Terminated:
+            stop_group(proc)
+            raise KeyboardInterrupt from None
+        except BaseException:  # Ctrl-C, or a caller's own signal handler (sweeps)
+            stop_group(proc)
+            raise
+        finally:
+            if old is not None:
+                signal.signal(signal.SIGTERM, old)
+
+
+def _descendants(pid: int) -> list[int]:
+    """Process ids below ``pid`` (Linux /proc; empty elsewhere)."""
+    parent: dict[int, list[int]] = {}
+    try:
+        entries = os.listdir("/proc")
+    except OSError:
+        return []
+    for e in entries:
+        if not e.isdigit():
+            continue
+        try:
+            with open(f"/proc/{e}/stat") as f:
+                stat = f.read()
+        except OSError:
+            continue
+        ppid = int(stat.rsplit(")", 1)[1].split()[1])
+        parent.setdefault(ppid, []).append(int(e))
+    out, todo = [], [pid]
+    while todo:
+        kids = parent.get(todo.pop(), [])
+        out += kids
+        todo += kids
+    return out
+
+
+def terminate_descendants() -> None:
+    """SIGTERM every process below this one (the child LAMMPS trees of a sweep)."""
+    for pid in _descendants(os.getpid()):
+        with contextlib.suppress(OSError):
+            os.kill(pid, signal.SIGTERM)

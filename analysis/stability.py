@@ -54,6 +54,8 @@ import math
 import numpy as np
 from scipy.optimize import minimize_scalar
 
+from .theory import omega_max
+
 __all__ = [
     "INTEGRATORS",
     "omega_max",
@@ -91,11 +93,6 @@ RHO_TOL = 1e-12
 
 
 # --------------------------------------------------------------------------- basics
-
-
-def omega_max(K: float = 1.0, m: float = 1.0) -> float:
-    """Largest phonon frequency of the triangular lattice, sqrt(6 K/m)."""
-    return math.sqrt(6.0 * K / m)
 
 
 def damping_coefficient(w, eta0: float, K: float = 1.0):
