@@ -9,8 +9,8 @@
 #include "bond_kelvin_break.h"
 
 #include "fix_kelvin_break_accounts.h"
-#include "fix_kelvin_break_events.h"
-#include "fix_kelvin_break_seed.h"
+#include "kelvin_break_listener.h"
+#include "kelvin_scheme.h"
 
 #include "atom.h"
 #include "comm.h"
@@ -33,10 +33,9 @@ const char *const BondKelvinBreak::accounts_id = "KELVIN_BREAK_ACCOUNTS";
 /* ---------------------------------------------------------------------- */
 
 BondKelvinBreak::BondKelvinBreak(LAMMPS *_lmp) :
-    Bond(_lmp), break_mode(BREAK_BOTH), virial_elastic(0), dissipation_weight(1.0),
-    integrator_mode(VERLET),
-    damp_virial_request(0), vdamp(nullptr), nmax_vdamp(0), vdamp_valid(0), k(nullptr),
-    r0(nullptr), eta0(nullptr), uth(nullptr), accounts(nullptr), events(nullptr)
+    Bond(_lmp), break_mode(BREAK_BOTH), virial_elastic(0), damp_virial_request(0),
+    vdamp(nullptr), nmax_vdamp(0), vdamp_valid(0), k(nullptr), r0(nullptr), eta0(nullptr),
+    uth(nullptr), accounts(nullptr)
 {
   // broken bonds get type 0; the partial topology builder then skips them,
   // so atoms of a broken bond may fly apart without "Bond atoms missing"
@@ -44,7 +43,6 @@ BondKelvinBreak::BondKelvinBreak(LAMMPS *_lmp) :
   reinitflag = 0;
   single_extra = 2;
   svector = new double[single_extra];
-  seed = nullptr;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -68,6 +66,7 @@ BondKelvinBreak::~BondKelvinBreak()
 void BondKelvinBreak::compute(int eflag, int vflag)
 {
   ev_init(eflag, vflag);
+  accounts->begin_evaluation();
 
   const int want_vdamp = damp_virial_request && vflag_atom;
   vdamp_valid = want_vdamp;
@@ -124,12 +123,12 @@ template <int EVFLAG, int NEWTON_BOND, int VDAMP, int TWO_D> void BondKelvinBrea
   const auto *const v = (const dbl3_t *) atom->v[0];
   auto *const f = (dbl3_t *) atom->f[0];
   const auto *const bondlist = (const int3_t *) neighbor->bondlist[0];
-  double *const heat = accounts->heat;
-  double *const heat_last = accounts->heat_last;
+  // the books' heat columns, held in locals so that stores to f cannot alias them
+  const auto sink = accounts->heat_sink();
 
-  // dashpot work of this evaluation over one step; the books (fix KELVIN/BREAK/ACCOUNTS)
-  // split it between the two velocity half kicks it drives
-  const double hdtw = 0.5 * update->dt * dissipation_weight;
+  // dashpot work of this evaluation over one step, half to each atom; the books
+  // (fix KELVIN/BREAK/ACCOUNTS) split it between the velocity half kicks it drives
+  const double hdtw = 0.5 * update->dt * KelvinScheme::evaluation_weight(accounts->stage());
   const int mode = break_mode;
   // local copies: the compiler cannot prove the member arrays do not alias f
   const double *const kk = k, *const rr0 = r0, *const eta = eta0, *const uu = uth;
@@ -144,8 +143,7 @@ template <int EVFLAG, int NEWTON_BOND, int VDAMP, int TWO_D> void BondKelvinBrea
       f[cur].x += fx1;
       f[cur].y += fy1;
       if (!TWO_D) f[cur].z += fz1;
-      heat[cur] += q1;
-      heat_last[cur] += q1;
+      sink.add(cur, q1);
     }
     fx1 = fy1 = fz1 = q1 = 0.0;
   };
@@ -174,7 +172,7 @@ template <int EVFLAG, int NEWTON_BOND, int VDAMP, int TWO_D> void BondKelvinBrea
     if (mode != BREAK_OFF) {
       const double s = (mode == BREAK_BOTH) ? fabs(dr) : dr;
       if (s > uu[type]) {
-        break_bond(n, i1, i2, r, dr);
+        process_broken(n, i1, i2, r, dr, 0);
         continue;
       }
     }
@@ -198,8 +196,7 @@ template <int EVFLAG, int NEWTON_BOND, int VDAMP, int TWO_D> void BondKelvinBrea
       f[i2].x -= delx * fbond;
       f[i2].y -= dely * fbond;
       if (!TWO_D) f[i2].z -= delz * fbond;
-      heat[i2] += q;
-      heat_last[i2] += q;
+      sink.add(i2, q);
     }
 
     if (EVFLAG) {
@@ -226,13 +223,30 @@ template <int EVFLAG, int NEWTON_BOND, int VDAMP, int TWO_D> void BondKelvinBrea
 }
 
 /* ----------------------------------------------------------------------
-   remove bond n for good: type 0 in the bond list and in the atom arrays
-   of every local atom that stores it.  With newton_bond off a bond across
-   ranks is computed on both, from identical coordinates, so both ranks
-   reach the same decision and each clears its own copy.
+   the seed's cut: bond n of the bond list breaks now, whatever its stretch
 ------------------------------------------------------------------------- */
 
-void BondKelvinBreak::break_bond(int n, int i1, int i2, double r, double dr)
+void BondKelvinBreak::cut_bond(int n)
+{
+  int **bondlist = neighbor->bondlist;
+  const int i1 = bondlist[n][0], i2 = bondlist[n][1], type = bondlist[n][2];
+  if (type <= 0) return;
+  double **x = atom->x;
+  const double dx = x[i1][0] - x[i2][0], dy = x[i1][1] - x[i2][1], dz = x[i1][2] - x[i2][2];
+  const double r = sqrt(dx * dx + dy * dy + dz * dz);
+  process_broken(n, i1, i2, r, r - r0[type], 1);
+}
+
+/* ----------------------------------------------------------------------
+   remove bond n for good: type 0 in the bond list and in the atom arrays
+   of every local atom that stores it, then tell the listeners.  With
+   newton_bond off a bond across ranks is computed on both, from identical
+   coordinates, so both ranks reach the same decision and each clears its
+   own copy; the record says which one records it (the computing rank with
+   newton_bond on, the owner of the lower ID with it off).
+------------------------------------------------------------------------- */
+
+void BondKelvinBreak::process_broken(int n, int i1, int i2, double r, double dr, int cut)
 {
   int **bondlist = neighbor->bondlist;
   const int type = bondlist[n][2];
@@ -261,50 +275,39 @@ void BondKelvinBreak::break_bond(int n, int i1, int i2, double r, double dr)
   // last force for one half kick only, i.e. the spring did work for half of the last
   // step: the energy that leaves is the mean of U at the last two evaluations,
   // U(r) - K dr (dr/dt) dt/2 to second order, with dr/dt = n.(v_i - v_j) at the
-  // half step.  A bond broken in setup had done no work: U(r).
+  // half step.  A bond broken in setup had done no work: U(r).  The dashpot's last
+  // evaluation drove two half kicks but the books assumed a next evaluation would
+  // close it (FixKelvinBreakAccounts::setup_pre_force): what it still owes goes on now.
   double **x = atom->x;
   double **v = atom->v;
-  // The dashpot's last evaluation drove two half kicks but the books assumed a next
-  // evaluation would close it (see FixKelvinBreakAccounts::setup_pre_force): its
-  // work is dt P (5/4, not 1/4 + 3/4), P = eta0 (n.dv)^2; dt/4 P goes on now.
-  // Heun: breaking at the predictor evaluation leaves the bond's force in half of the
-  // velocity update (as Verlet's half kick), at the final evaluation in all of it.
+  const int stage = accounts->stage();
   double ub = 0.5 * k[type] * dr * dr;
   double qb = 0.0;
-  if (!update->setupflag && integrator_mode != HEUN_FINAL) {
+  if (!update->setupflag && KelvinScheme::half_kick_at_break(stage)) {
     double vn = 0.0;
     for (int c = 0; c < 3; c++) vn += (x[i1][c] - x[i2][c]) * (v[i1][c] - v[i2][c]);
     vn /= r;
     const double h = update->dt;
     ub -= 0.5 * k[type] * dr * vn * h;
-    if (integrator_mode == VERLET) qb = 0.5 * 0.25 * eta0[type] * vn * vn * h;
-  }
-  const double eb = 0.5 * ub;
-  for (int e = 0; e < 2; e++) {
-    const int i = ends[e];
-    if (newton_bond || i < nlocal) {
-      accounts->broken[i][0] += eb;
-      accounts->heat[i] += qb;
-      accounts->broken[i][1] += 1.0;
-    }
+    qb = KelvinScheme::dashpot_owed_at_break(stage) * eta0[type] * vn * vn * h;
   }
 
-  if (seed) {
-    const double xm[3] = {0.5 * (x[i1][0] + x[i2][0]), 0.5 * (x[i1][1] + x[i2][1]),
-                          0.5 * (x[i1][2] + x[i2][2])};
-    seed->observe(xm);
-  }
-
-  // one event per bond: the computing rank (newton on) or the owner of the lower ID
-  if (events) {
-    const int lo = (tag[i1] < tag[i2]) ? i1 : i2;
-    const int hi = (lo == i1) ? i2 : i1;
-    if (newton_bond || lo < nlocal) {
-      const double xm[3] = {0.5 * (x[lo][0] + x[hi][0]), 0.5 * (x[lo][1] + x[hi][1]),
-                            0.5 * (x[lo][2] + x[hi][2])};
-      events->add(tag[lo], tag[hi], xm, dr);
-    }
-  }
+  KelvinBreakRecord rec;
+  const int lo = (tag[i1] < tag[i2]) ? i1 : i2;
+  const int hi = (lo == i1) ? i2 : i1;
+  rec.i1 = i1;
+  rec.i2 = i2;
+  rec.lo = tag[lo];
+  rec.hi = tag[hi];
+  rec.lo_local = lo < nlocal;
+  rec.record = newton_bond || lo < nlocal;
+  rec.type = type;
+  rec.cut = cut;
+  for (int c = 0; c < 3; c++) rec.xmid[c] = 0.5 * (x[lo][c] + x[hi][c]);
+  rec.dr = dr;
+  rec.energy = ub;
+  rec.heat = qb;
+  for (auto l : listeners) l->bond_broken(rec);
 }
 
 /* ---------------------------------------------------------------------- */
@@ -409,6 +412,7 @@ void BondKelvinBreak::init_style()
                "Bond style kelvin/break needs ghost atom velocities for its dashpots: "
                "add 'comm_modify vel yes' before the run");
 
+  // the bond owns its books: made here, or kept from a restart (the same id)
   auto fix = modify->get_fix_by_id(accounts_id);
   if (fix && strcmp(fix->style, "KELVIN/BREAK/ACCOUNTS") != 0)
     error->all(FLERR, "Bond style kelvin/break: fix ID {} is reserved for its energy books", accounts_id);
@@ -416,21 +420,18 @@ void BondKelvinBreak::init_style()
   accounts = dynamic_cast<FixKelvinBreakAccounts *>(fix);
   if (!accounts) error->all(FLERR, "Bond style kelvin/break: could not create its energy books");
 
-  auto evfixes = modify->get_fix_by_style("^kelvin/break/events$");
-  if (evfixes.size() > 1)
-    error->all(FLERR, "Bond style kelvin/break: at most one fix kelvin/break/events is allowed, found {}",
-               evfixes.size());
-  events = evfixes.empty() ? nullptr : dynamic_cast<FixKelvinBreakEvents *>(evfixes[0]);
-  auto seedfixes = modify->get_fix_by_style("^kelvin/break/seed$");
-  if (seedfixes.size() > 1)
-    error->all(FLERR, "Bond style kelvin/break: at most one fix kelvin/break/seed is allowed, found {}",
-               seedfixes.size());
-  seed = seedfixes.empty() ? nullptr : dynamic_cast<FixKelvinBreakSeed *>(seedfixes[0]);
-
-  // velocity Verlet books unless fix heun (initialised after this) switches them
-  integrator_mode = VERLET;
-  dissipation_weight = 1.0;
-  accounts->heun_mode = 0;
+  // listeners of the break hook: the books first, then the fixes that listen, in the
+  // order of the input script
+  listeners.clear();
+  listeners.push_back(accounts);
+  for (auto f : modify->get_fix_list()) {
+    auto l = dynamic_cast<KelvinBreakListener *>(f);
+    if (l && f != accounts) listeners.push_back(l);
+  }
+  if (modify->get_fix_by_style("^kelvin/break/events$").size() > 1)
+    error->all(FLERR, "Bond style kelvin/break: at most one fix kelvin/break/events is allowed");
+  if (modify->get_fix_by_style("^kelvin/break/seed$").size() > 1)
+    error->all(FLERR, "Bond style kelvin/break: at most one fix kelvin/break/seed is allowed");
 }
 
 /* ----------------------------------------------------------------------

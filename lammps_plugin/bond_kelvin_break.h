@@ -11,16 +11,16 @@
 
 #include "bond.h"
 
+#include <vector>
+
 namespace LAMMPS_NS {
 
 class FixKelvinBreakAccounts;
-class FixKelvinBreakEvents;
+class KelvinBreakListener;
 
 class BondKelvinBreak : public Bond {
  public:
   enum { BREAK_OFF = 0, BREAK_BOTH = 1, BREAK_TENSION = 2 };
-  // which force evaluation of which integrator is running (books of a breaking bond)
-  enum { VERLET = 0, HEUN_PREDICTOR = 1, HEUN_FINAL = 2 };
 
   BondKelvinBreak(class LAMMPS *);
   ~BondKelvinBreak() override;
@@ -36,29 +36,29 @@ class BondKelvinBreak : public Bond {
   void *extract(const char *, int &) override;
   double memory_usage() override;
 
-  // read by the companion computes and integrators of this plugin
-  int break_mode;        // BREAK_OFF, BREAK_BOTH or BREAK_TENSION
-  int virial_elastic;    // 1: virial/stress from the spring force only
-  double dissipation_weight;    // weight of one force evaluation in the
-                                // dissipation sum (1 for Verlet, 1/2 per Heun stage)
-  int integrator_mode;          // VERLET, HEUN_PREDICTOR or HEUN_FINAL (set by fix heun)
-  int damp_virial_request;      // set by compute kelvin/break/atom
-  double **vdamp;               // per-atom damping virial (xx yy zz xy xz yz)
-  int nmax_vdamp;
-  int vdamp_valid;              // 1 if vdamp holds this step's values
-
   static const char *const accounts_id;
 
-  // break bond n of the neighbor bond list now (also used by fix kelvin/break/seed)
-  void break_bond(int n, int i1, int i2, double r, double dr);
-  class FixKelvinBreakSeed *seed;    // told of every break (it tracks the crack tip)
+  // break bond n of the neighbor bond list now, as the seed's cut (fix kelvin/break/seed)
+  void cut_bond(int n);
+  // compute kelvin/break/atom asks for the per-atom dashpot virial; it is valid on the
+  // steps LAMMPS tallies per-atom virials (nullptr otherwise): xx yy zz xy xz yz
+  void request_dashpot_virial() { damp_virial_request = 1; }
+  double *const *dashpot_virial() const { return vdamp_valid ? vdamp : nullptr; }
 
  protected:
+  int break_mode;        // BREAK_OFF, BREAK_BOTH or BREAK_TENSION
+  int virial_elastic;    // 1: virial/stress from the spring force only
+  int damp_virial_request;
+  double **vdamp;        // per-atom damping virial (xx yy zz xy xz yz)
+  int nmax_vdamp;
+  int vdamp_valid;       // 1 if vdamp holds this step's values
   double *k, *r0, *eta0, *uth;
-  FixKelvinBreakAccounts *accounts;
-  FixKelvinBreakEvents *events;
+  FixKelvinBreakAccounts *accounts;                // the energy books (owned: made in init_style)
+  std::vector<KelvinBreakListener *> listeners;    // told of every broken bond, books first
 
   void allocate();
+  // the one break hook: remove bond n for good and tell every listener
+  void process_broken(int n, int i1, int i2, double r, double dr, int cut);
   template <int EVFLAG, int NEWTON_BOND, int VDAMP, int TWO_D> void eval();
 };
 

@@ -89,7 +89,7 @@ ComputeKelvinBreakAtom::~ComputeKelvinBreakAtom()
 void ComputeKelvinBreakAtom::init()
 {
   bond = find_bond(lmp, error, "kelvin/break/atom");
-  bond->damp_virial_request = 1;
+  bond->request_dashpot_virial();
 }
 
 void ComputeKelvinBreakAtom::compute_peratom()
@@ -101,7 +101,8 @@ void ComputeKelvinBreakAtom::compute_peratom()
     memory->create(out, nmax, NCOLS, "kelvin/break/atom:out");
     array_atom = out;
   }
-  if (!bond->vdamp_valid)
+  double *const *w = bond->dashpot_virial();
+  if (!w)
     error->all(FLERR,
                "Compute kelvin/break/atom: the dashpot virial was not computed on step {}; "
                "use this compute only in dumps, thermo or fixes that request it on that step",
@@ -110,7 +111,6 @@ void ComputeKelvinBreakAtom::compute_peratom()
   const int nlocal = atom->nlocal;
   const int nall = nlocal + atom->nghost;
   const int ncomm = force->newton_bond ? nall : nlocal;
-  double **w = bond->vdamp;
   // stress*volume with the sign of compute stress/atom (tension positive)
   const double s = -force->nktv2p;
   for (int i = 0; i < ncomm; i++) {

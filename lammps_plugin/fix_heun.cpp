@@ -17,9 +17,7 @@
 
 #include "fix_heun.h"
 
-#include "bond_kelvin_break.h"
-#include "fix_kelvin_break_accounts.h"
-#include "fix_kelvin_noise.h"
+#include "kelvin_scheme.h"
 
 #include "angle.h"
 #include "bond.h"
@@ -43,7 +41,7 @@ using namespace FixConst;
 /* ---------------------------------------------------------------------- */
 
 FixViscocrackHeun::FixViscocrackHeun(LAMMPS *_lmp, int narg, char **arg) :
-    Fix(_lmp, narg, arg), dtv(0.0), dtf(0.0), store(nullptr), kbond(nullptr), books(nullptr)
+    Fix(_lmp, narg, arg), dtv(0.0), dtf(0.0), store(nullptr), stage_(KelvinScheme::HEUN_END)
 {
   if (narg != 3) error->all(FLERR, "Fix heun takes no arguments after the group");
   time_integrate = 1;
@@ -65,16 +63,6 @@ int FixViscocrackHeun::setmask()
 }
 
 /* ---------------------------------------------------------------------- */
-
-void FixViscocrackHeun::set_modes(int heun)
-{
-  // kelvin/break books its dashpot work and broken-bond energy per integrator
-  if (kbond) {
-    kbond->integrator_mode = heun ? BondKelvinBreak::HEUN_PREDICTOR : BondKelvinBreak::VERLET;
-    kbond->dissipation_weight = heun ? 0.5 : 1.0;
-  }
-  if (books) books->heun_mode = heun;
-}
 
 void FixViscocrackHeun::init()
 {
@@ -99,11 +87,6 @@ void FixViscocrackHeun::init()
     if (f != this && (modify->fmask[modify->find_fix(f->id)] & POST_FORCE) &&
         strcmp(f->style, "KELVIN/BREAK/ACCOUNTS") != 0)
       force_fixes.push_back(f);
-  kbond = dynamic_cast<BondKelvinBreak *>(force->bond);
-  books = kbond ? dynamic_cast<FixKelvinBreakAccounts *>(
-                      modify->get_fix_by_id(BondKelvinBreak::accounts_id))
-                : nullptr;
-  set_modes(1);
 }
 
 void FixViscocrackHeun::reset_dt()
@@ -114,12 +97,13 @@ void FixViscocrackHeun::reset_dt()
 
 void FixViscocrackHeun::setup(int)
 {
-  set_modes(1);
+  // the setup evaluation is at the end of the last step: the next step's first
+  stage_ = KelvinScheme::HEUN_END;
 }
 
 void FixViscocrackHeun::post_run()
 {
-  if (kbond) kbond->integrator_mode = BondKelvinBreak::HEUN_PREDICTOR;
+  stage_ = KelvinScheme::HEUN_END;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -141,7 +125,7 @@ void FixViscocrackHeun::initial_integrate(int)
       v[i][c] += dtfm * f[i][c];
     }
   }
-  if (kbond) kbond->integrator_mode = BondKelvinBreak::HEUN_PREDICTOR;
+  stage_ = KelvinScheme::HEUN_PREDICTOR;
 }
 
 void FixViscocrackHeun::final_integrate()
@@ -184,21 +168,16 @@ void FixViscocrackHeun::evaluate_forces()
   double **f = atom->f;
   for (int i = 0; i < nall; i++) f[i][0] = f[i][1] = f[i][2] = 0.0;
 
-  if (kbond) kbond->integrator_mode = BondKelvinBreak::HEUN_FINAL;
-  if (books) books->clear_last();    // this evaluation is booked with the next step
+  // this evaluation is the next step's first: the bond books it with that step, the
+  // noise draws that step's numbers
+  stage_ = KelvinScheme::HEUN_END;
   if (force->pair && force->pair->compute_flag) force->pair->compute(eflag, vflag);
   if (force->bond) force->bond->compute(eflag, vflag);
   if (force->angle) force->angle->compute(eflag, vflag);
   if (force->dihedral) force->dihedral->compute(eflag, vflag);
   if (force->improper) force->improper->compute(eflag, vflag);
   if (force->newton) comm->reverse_comm();
-  // this evaluation starts the next step: noise draws that step's numbers
-  for (auto f : force_fixes) {
-    auto noise = dynamic_cast<FixKelvinNoise *>(f);
-    if (noise) noise->step_offset = 1;
-    f->post_force(vflag);
-    if (noise) noise->step_offset = 0;
-  }
+  for (auto f : force_fixes) f->post_force(vflag);
 }
 
 /* ---------------------------------------------------------------------- */

@@ -33,15 +33,16 @@ class FixViscocrackHeun : public Fix {
 
   // velocity at the start of the step in progress of local atom i (v_n)
   const double *step_start_velocity(int i) const { return store[i]; }
+  // which of the two force evaluations of a step runs (KelvinScheme::HEUN_PREDICTOR, or
+  // HEUN_END: the evaluation at the end of a step, which is the next step's first)
+  int stage() const { return stage_; }
 
  private:
   double dtv, dtf;
   double **store;    // v_n, f_n of the step in progress: [nmax][6]
   std::vector<Fix *> force_fixes;    // fixes with post_force, re-applied at the 2nd evaluation
-  class BondKelvinBreak *kbond;
-  class FixKelvinBreakAccounts *books;
+  int stage_;
   void evaluate_forces();
-  void set_modes(int heun);
 };
 
 }    // namespace LAMMPS_NS

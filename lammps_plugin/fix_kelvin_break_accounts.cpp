@@ -4,11 +4,15 @@
 
 #include "fix_kelvin_break_accounts.h"
 
+#include "fix_heun.h"
+#include "kelvin_scheme.h"
+
 #include "atom.h"
 #include "comm.h"
 #include "error.h"
 #include "force.h"
 #include "memory.h"
+#include "modify.h"
 #include "output.h"
 #include "update.h"
 
@@ -26,7 +30,7 @@ static constexpr int NPACK = 7;
 static constexpr int NREVERSE = 4;
 
 FixKelvinBreakAccounts::FixKelvinBreakAccounts(LAMMPS *_lmp, int narg, char **arg) :
-    Fix(_lmp, narg, arg), heat(nullptr), heat_last(nullptr), broken(nullptr), heun_mode(0),
+    Fix(_lmp, narg, arg), heat(nullptr), heat_last(nullptr), broken(nullptr), heun(nullptr),
     pending_weight(0.0), dvkick(nullptr), vtmp(nullptr), vsave(nullptr), nmax_tmp(0),
     kick_step(-1), swapped(0), capture(0), continuation(0), ghosts_dirty(0)
 {
@@ -68,6 +72,42 @@ void FixKelvinBreakAccounts::init()
 {
   if (utils::strmatch(update->integrate_style, "^respa"))
     error->all(FLERR, "Bond style kelvin/break does not support run_style respa");
+  heun = nullptr;
+  for (auto f : modify->get_fix_list())
+    if (auto h = dynamic_cast<FixViscocrackHeun *>(f)) heun = h;
+}
+
+int FixKelvinBreakAccounts::stage() const
+{
+  return heun ? heun->stage() : KelvinScheme::VERLET;
+}
+
+/* ----------------------------------------------------------------------
+   the break hook: half of what the bond takes away to each of its atoms
+------------------------------------------------------------------------- */
+
+void FixKelvinBreakAccounts::bond_broken(const KelvinBreakRecord &b)
+{
+  const int nlocal = atom->nlocal;
+  const int newton_bond = force->newton_bond;
+  for (int i : {b.i1, b.i2}) {
+    if (newton_bond || i < nlocal) {
+      broken[i][0] += 0.5 * b.energy;
+      heat[i] += 0.5 * b.heat;
+      broken[i][1] += 1.0;
+    }
+  }
+  ghosts_dirty = 1;
+}
+
+/* ----------------------------------------------------------------------
+   a force evaluation starts: heat_last will hold its dashpot work only
+------------------------------------------------------------------------- */
+
+void FixKelvinBreakAccounts::begin_evaluation()
+{
+  clear_last();
+  ghosts_dirty = 1;
 }
 
 /* ----------------------------------------------------------------------
@@ -134,10 +174,9 @@ void FixKelvinBreakAccounts::grow_tmp()
    The sum telescopes: heat holds every evaluation whole, heat_last the latest,
    and the books are heat - heat_last/4, so no pass over the atoms is needed per
    step beyond clearing heat_last.
-   Heun: each of the two evaluations of a step has weight dt/2 (set by fix heun
-   through the bond's dissipation_weight) and is booked whole; the evaluation at the
-   end of a step (x', v') is the first one of the next step, so fix heun clears
-   heat_last before it and it stays pending (weight 1) until that step.
+   Heun: each of the two evaluations of a step has weight dt/2 (KelvinScheme) and is
+   booked whole; the evaluation at the end of a step (x', v') is the first one of the
+   next step, so it stays pending (weight 1) until that step.
 ------------------------------------------------------------------------- */
 
 void FixKelvinBreakAccounts::setup_pre_force(int)
@@ -145,7 +184,7 @@ void FixKelvinBreakAccounts::setup_pre_force(int)
   swapped = 0;
   ghosts_dirty = 1;
   const int nlocal = atom->nlocal;
-  continuation = update->whichflag == 1 && !heun_mode && kick_step == update->ntimestep;
+  continuation = update->whichflag == 1 && !heun && kick_step == update->ntimestep;
   if (!continuation) {
     // a fresh start: what the last evaluation still had pending is dropped
     for (int i = 0; i < nlocal; i++) heat[i] -= pending_weight * heat_last[i];
@@ -175,9 +214,9 @@ void FixKelvinBreakAccounts::setup(int)
       for (int c = 0; c < 3; c++) v[i][c] = vsave[i][c];
     swapped = 0;
   }
-  if (heun_mode) {
+  if (heun) {
     // the setup evaluation is the first of the next step, booked at its end
-    pending_weight = 1.0;
+    pending_weight = KelvinScheme::pending_weight(KelvinScheme::HEUN_END);
     return;
   }
   const int nall = atom->nlocal + atom->nghost;
@@ -188,14 +227,15 @@ void FixKelvinBreakAccounts::setup(int)
   } else {
     // the setup evaluation of a fresh run books 1/4, pending until the first step's
     // evaluation (at step 0 no work has been done yet)
-    for (int i = 0; i < nall; i++) heat[i] -= 0.75 * heat_last[i];
+    const double now = 1.0 - KelvinScheme::pending_weight(KelvinScheme::VERLET);
+    for (int i = 0; i < nall; i++) heat[i] -= now * heat_last[i];
   }
-  pending_weight = 0.25;
+  pending_weight = KelvinScheme::pending_weight(KelvinScheme::VERLET);
 }
 
 void FixKelvinBreakAccounts::pre_force(int)
 {
-  clear_last();
+  // cuts of the seed before the force evaluation may book on ghosts
   ghosts_dirty = 1;
 }
 
@@ -203,7 +243,7 @@ void FixKelvinBreakAccounts::post_force(int)
 {
   // last step of the run, or a restart will be written: record the half kick
   const bigint step = update->ntimestep;
-  capture = !heun_mode && (step == update->laststep ||
+  capture = !heun && (step == update->laststep ||
                            (output->restart_flag && step == output->next_restart));
   if (capture) {
     grow_tmp();

@@ -13,10 +13,13 @@
 #define VISCOCRACK_FIX_KELVIN_BREAK_ACCOUNTS_H
 
 #include "fix.h"
+#include "kelvin_break_listener.h"
 
 namespace LAMMPS_NS {
 
-class FixKelvinBreakAccounts : public Fix {
+class FixViscocrackHeun;
+
+class FixKelvinBreakAccounts : public Fix, public KelvinBreakListener {
  public:
   enum { HEAT = 0, BROKEN_ENERGY = 1, BROKEN_COUNT = 2, NPUBLIC = 3 };
 
@@ -58,22 +61,34 @@ class FixKelvinBreakAccounts : public Fix {
 
   void totals(double *out);    // global sums of the public columns (collective)
   void collect_ghosts();       // newton_bond: sum ghost rows into their owners, clear them
-  void clear_last();           // heat_last = 0 on local and ghost atoms
   // public column c of local atom i (call collect_ghosts() first)
   double value(int i, int c) const
   {
     return c == HEAT ? heat[i] - pending_weight * heat_last[i] : broken[i][c - 1];
   }
 
-  // Written by the bond style in its force loop: every evaluation's dashpot work is
-  // added whole to heat and to heat_last (cleared before each evaluation); the part of
-  // heat_last not booked yet (pending_weight) is subtracted when the books are read.
+  // the integrator stage of the force evaluation that runs (KelvinScheme::Stage)
+  int stage() const;
+  // the bond style's force loop books every evaluation's dashpot work through this:
+  // added whole to heat and to heat_last (cleared by begin_evaluation); the part of
+  // heat_last not booked yet (pending_weight) is subtracted when the books are read
+  struct HeatSink {
+    double *heat, *last;
+    void add(int i, double q) const
+    {
+      heat[i] += q;
+      last[i] += q;
+    }
+  };
+  HeatSink heat_sink() const { return {heat, heat_last}; }
+  void begin_evaluation();                            // called by the bond before each
+  void bond_broken(const KelvinBreakRecord &) override;    // the break hook
+
+ private:
   double *heat;        // [nmax]
   double *heat_last;   // [nmax]
   double **broken;     // [nmax][2]: elastic energy carried away by broken bonds, their number
-  int heun_mode;       // set by fix heun: every evaluation is booked whole
-
- private:
+  FixViscocrackHeun *heun;    // the integrator, if it is fix heun (every evaluation whole)
   double pending_weight;    // 1/4 after a Verlet evaluation, 1 under Heun, 0 in minimization
   double **dvkick;    // [nmax][3], migrates and goes into restarts
   double **vtmp;      // [nmax][3], v(n-1/2) between post_force and end_of_step
@@ -83,6 +98,7 @@ class FixKelvinBreakAccounts : public Fix {
   int swapped, capture, continuation;
   int ghosts_dirty;    // ghost rows may hold values not yet summed into their owners
   void clear_ghosts();
+  void clear_last();    // heat_last = 0 on local and ghost atoms
   void grow_tmp();
 };
 

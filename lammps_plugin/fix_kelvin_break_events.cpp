@@ -98,8 +98,12 @@ void FixKelvinBreakEvents::post_run()
 
 /* ---------------------------------------------------------------------- */
 
-void FixKelvinBreakEvents::add(tagint id1, tagint id2, const double *xmid, double stretch)
+void FixKelvinBreakEvents::bond_broken(const KelvinBreakRecord &b)
 {
+  if (!b.record) return;
+  const tagint id1 = b.lo, id2 = b.hi;
+  const double *xmid = b.xmid;
+  const double stretch = b.dr;
   const int *mask = atom->mask;
   const int i1 = atom->map(id1), i2 = atom->map(id2);
   if (i1 >= 0 && !(mask[i1] & groupbit)) return;

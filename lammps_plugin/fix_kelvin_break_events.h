@@ -13,12 +13,13 @@
 #define VISCOCRACK_FIX_KELVIN_BREAK_EVENTS_H
 
 #include "fix.h"
+#include "kelvin_break_listener.h"
 
 #include <vector>
 
 namespace LAMMPS_NS {
 
-class FixKelvinBreakEvents : public Fix {
+class FixKelvinBreakEvents : public Fix, public KelvinBreakListener {
  public:
   static constexpr int NFIELDS = 8;    // step time id1 id2 x y z stretch
 
@@ -31,8 +32,8 @@ class FixKelvinBreakEvents : public Fix {
   void post_run() override;
   double memory_usage() override;
 
-  // called by bond style kelvin/break on the rank that records the break
-  void add(tagint id1, tagint id2, const double *xmid, double stretch);
+  // the break hook: one row, on the rank that records the bond
+  void bond_broken(const KelvinBreakRecord &) override;
 
  private:
   FILE *fp;

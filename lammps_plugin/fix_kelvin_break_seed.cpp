@@ -130,9 +130,9 @@ double FixKelvinBreakSeed::tip()
    for instance, do not make a crack tip)
 ------------------------------------------------------------------------- */
 
-void FixKelvinBreakSeed::observe(const double *xm)
+void FixKelvinBreakSeed::bond_broken(const KelvinBreakRecord &b)
 {
-  if (fabs(xm[perp] - line) <= band) tip_local = std::max(tip_local, xm[axis]);
+  if (fabs(b.xmid[perp] - line) <= band) tip_local = std::max(tip_local, b.xmid[axis]);
 }
 
 /* ----------------------------------------------------------------------
@@ -146,8 +146,6 @@ void FixKelvinBreakSeed::cut()
   int **bondlist = neighbor->bondlist;
   const int nbondlist = neighbor->nbondlist;
   const int *mask = atom->mask;
-  int dim;
-  const double *r0 = (const double *) bond->extract("r0", dim);
   bigint mine = 0;
   // only periodic directions can put two copies of a midpoint at different places
   const int wrap = domain->periodicity[axis] || domain->periodicity[perp];
@@ -157,20 +155,18 @@ void FixKelvinBreakSeed::cut()
     if (!(mask[i1] & groupbit) || !(mask[i2] & groupbit)) continue;
     // decide on the midpoint mapped into the box, so that every copy of a bond across
     // a periodic boundary (newton_bond off: one per rank) decides alike
-    double dx[3], xm[3], rsq = 0.0;
+    double dx[3], xm[3];
     for (int c = 0; c < 3; c++) {
       dx[c] = x[i1][c] - x[i2][c];
       xm[c] = x[i1][c] - 0.5 * dx[c];
-      rsq += dx[c] * dx[c];
     }
     if (wrap) domain->remap(xm);
     if (fabs(xm[perp] - line) >= 0.5 * fabs(dx[perp])) continue;
     if (xm[axis] >= front) continue;
-    const double r = sqrt(rsq);
     // count once: where the lower-ID atom is owned (the event file's rule)
     const int lo = (atom->tag[i1] < atom->tag[i2]) ? i1 : i2;
     if (force->newton_bond || lo < atom->nlocal) mine++;
-    bond->break_bond(n, i1, i2, r, r - r0[bondlist[n][2]]);
+    bond->cut_bond(n);
   }
   bigint all = 0;
   MPI_Allreduce(&mine, &all, 1, MPI_LMP_BIGINT, MPI_SUM, world);

@@ -13,12 +13,13 @@
 #define VISCOCRACK_FIX_KELVIN_BREAK_SEED_H
 
 #include "fix.h"
+#include "kelvin_break_listener.h"
 
 namespace LAMMPS_NS {
 
 class BondKelvinBreak;
 
-class FixKelvinBreakSeed : public Fix {
+class FixKelvinBreakSeed : public Fix, public KelvinBreakListener {
  public:
   FixKelvinBreakSeed(class LAMMPS *, int, char **);
   int setmask() override;
@@ -29,8 +30,8 @@ class FixKelvinBreakSeed : public Fix {
   void write_restart(FILE *) override;
   void restart(char *) override;
 
-  // a bond broke with this midpoint (called by bond style kelvin/break)
-  void observe(const double *xm);
+  // the break hook: a bond broke (the tip is the front-most break near the line)
+  void bond_broken(const KelvinBreakRecord &) override;
 
  private:
   int axis, perp;         // crack grows along axis; the cut line is perp = line

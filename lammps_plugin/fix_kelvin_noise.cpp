@@ -21,6 +21,7 @@
 #include "fix_kelvin_noise.h"
 
 #include "fix_heun.h"
+#include "kelvin_scheme.h"
 
 #include "atom.h"
 #include "comm.h"
@@ -57,7 +58,7 @@ double FixKelvinNoise::gauss(uint64_t seed, uint64_t tag, uint64_t step, uint64_
 /* ---------------------------------------------------------------------- */
 
 FixKelvinNoise::FixKelvinNoise(LAMMPS *_lmp, int narg, char **arg) :
-    Fix(_lmp, narg, arg), step_offset(0), xi(0.0), temperature(0.0), sigma(0.0), seed(0),
+    Fix(_lmp, narg, arg), xi(0.0), temperature(0.0), sigma(0.0), seed(0),
     white(0), heun(nullptr), work(0.0), gamma(nullptr), nmax(0)
 {
   if (narg < 6)
@@ -111,16 +112,16 @@ void FixKelvinNoise::init()
   const int d = domain->dimension;
   const double var = xi * temperature / (white ? update->dt : 1.0);
   sigma = sqrt(var / d);
-  auto h = modify->get_fix_by_style("^heun$");
-  heun = h.empty() ? nullptr : dynamic_cast<FixViscocrackHeun *>(h[0]);
+  heun = nullptr;
+  for (auto f : modify->get_fix_list())
+    if (auto h = dynamic_cast<FixViscocrackHeun *>(f)) heun = h;
 }
 
 void FixKelvinNoise::setup(int vflag)
 {
-  // under Heun the setup force is the first evaluation of the next step
-  step_offset = heun ? 1 : 0;
+  // under Heun the setup force is the first evaluation of the next step (fix heun's
+  // stage says so then, whichever of the two fixes sets up first)
   post_force(vflag);
-  step_offset = 0;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -132,9 +133,11 @@ void FixKelvinNoise::post_force(int)
   const tagint *tag = atom->tag;
   const int nlocal = atom->nlocal;
   const int d = domain->dimension;
-  const uint64_t step = (uint64_t) (update->ntimestep + step_offset);
-  // the force of this step (booked in end_of_step) is the one drawn without offset
-  const int keep = (step_offset == 0);
+  // fix heun's end-of-step evaluation is the next step's first: it draws that step's
+  // numbers, and the force of this step (booked in end_of_step) is the one drawn before
+  const int offset = (heun && heun->stage() == KelvinScheme::HEUN_END) ? 1 : 0;
+  const uint64_t step = (uint64_t) (update->ntimestep + offset);
+  const int keep = (offset == 0);
   for (int i = 0; i < nlocal; i++) {
     if (keep) gamma[i][0] = gamma[i][1] = gamma[i][2] = 0.0;
     if (!(mask[i] & groupbit)) continue;

@@ -27,8 +27,6 @@ class FixKelvinNoise : public Fix {
   void grow_arrays(int) override;
   double memory_usage() override;
 
-  int step_offset;    // 1 while fix heun's second evaluation (the next step's) runs
-
   // Gaussian number of zero mean and unit variance for (seed, atom, step, component)
   static double gauss(uint64_t seed, uint64_t tag, uint64_t step, uint64_t comp);
 
