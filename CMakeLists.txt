@@ -31,6 +31,7 @@ add_library(viscocrackplugin MODULE
   lammps_plugin/fix_kelvin_break_accounts.cpp
   lammps_plugin/fix_kelvin_break_events.cpp
   lammps_plugin/fix_kelvin_break_seed.cpp
+  lammps_plugin/fix_kelvin_break_window.cpp
   lammps_plugin/fix_heun.cpp
   lammps_plugin/fix_kelvin_noise.cpp
   lammps_plugin/fix_nve_2d.cpp

@@ -31,7 +31,7 @@ static constexpr int NREVERSE = 4;
 
 FixKelvinBreakAccounts::FixKelvinBreakAccounts(LAMMPS *_lmp, int narg, char **arg) :
     Fix(_lmp, narg, arg), heat(nullptr), heat_last(nullptr), broken(nullptr), heun(nullptr),
-    pending_weight(0.0), dvkick(nullptr), vtmp(nullptr), vsave(nullptr), nmax_tmp(0),
+    pending_weight(0.0), retired{0.0, 0.0, 0.0}, dvkick(nullptr), vtmp(nullptr), vsave(nullptr), nmax_tmp(0),
     kick_step(-1), swapped(0), capture(0), continuation(0), ghosts_dirty(0)
 {
   if (narg != 3) error->all(FLERR, "Fix KELVIN/BREAK/ACCOUNTS takes no arguments");
@@ -103,6 +103,12 @@ void FixKelvinBreakAccounts::bond_broken(const KelvinBreakRecord &b)
 /* ----------------------------------------------------------------------
    a force evaluation starts: heat_last will hold its dashpot work only
 ------------------------------------------------------------------------- */
+
+void FixKelvinBreakAccounts::retire(int i)
+{
+  for (int c = 0; c < NPUBLIC; c++) retired[c] += value(i, c);
+  set_arrays(i);
+}
 
 void FixKelvinBreakAccounts::begin_evaluation()
 {
@@ -286,11 +292,14 @@ void FixKelvinBreakAccounts::min_post_force(int)
 
 void FixKelvinBreakAccounts::write_restart(FILE *fp)
 {
+  // called on every rank: the books of atoms gone are summed, proc 0 writes
+  double gone[NPUBLIC];
+  MPI_Allreduce(retired, gone, NPUBLIC, MPI_DOUBLE, MPI_SUM, world);
   if (comm->me != 0) return;
-  double list[2] = {(double) kick_step, pending_weight};
+  double list[2 + NPUBLIC] = {(double) kick_step, pending_weight, gone[0], gone[1], gone[2]};
   int size = sizeof(list);
   fwrite(&size, sizeof(int), 1, fp);
-  fwrite(list, sizeof(double), 2, fp);
+  fwrite(list, sizeof(double), 2 + NPUBLIC, fp);
 }
 
 void FixKelvinBreakAccounts::restart(char *buf)
@@ -298,6 +307,8 @@ void FixKelvinBreakAccounts::restart(char *buf)
   auto list = (double *) buf;
   kick_step = (bigint) list[0];
   pending_weight = list[1];
+  // the books of atoms gone: proc 0 holds them from now on
+  for (int c = 0; c < NPUBLIC; c++) retired[c] = (comm->me == 0) ? list[2 + c] : 0.0;
 }
 
 /* ---------------------------------------------------------------------- */
@@ -355,7 +366,7 @@ void FixKelvinBreakAccounts::unpack_reverse_comm(int n, int *list, double *buf)
 void FixKelvinBreakAccounts::totals(double *out)
 {
   collect_ghosts();
-  double local[NPUBLIC] = {0.0, 0.0, 0.0};
+  double local[NPUBLIC] = {retired[0], retired[1], retired[2]};
   const int nlocal = atom->nlocal;
   for (int i = 0; i < nlocal; i++)
     for (int j = 0; j < NPUBLIC; j++) local[j] += value(i, j);

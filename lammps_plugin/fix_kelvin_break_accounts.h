@@ -82,6 +82,9 @@ class FixKelvinBreakAccounts : public Fix, public KelvinBreakListener {
   };
   HeatSink heat_sink() const { return {heat, heat_last}; }
   void begin_evaluation();                            // called by the bond before each
+  // local atom i leaves the strip (fix kelvin/break/window): its books go into the
+  // totals of atoms gone, and its rows start empty
+  void retire(int i);
   void bond_broken(const KelvinBreakRecord &) override;    // the break hook
 
  private:
@@ -90,6 +93,7 @@ class FixKelvinBreakAccounts : public Fix, public KelvinBreakListener {
   double **broken;     // [nmax][2]: elastic energy carried away by broken bonds, their number
   FixViscocrackHeun *heun;    // the integrator, if it is fix heun (every evaluation whole)
   double pending_weight;    // 1/4 after a Verlet evaluation, 1 under Heun, 0 in minimization
+  double retired[NPUBLIC];  // the books of atoms that left the strip (this rank's share)
   double **dvkick;    // [nmax][3], migrates and goes into restarts
   double **vtmp;      // [nmax][3], v(n-1/2) between post_force and end_of_step
   double **vsave;     // v(n) saved around the setup evaluation

@@ -16,6 +16,7 @@
 #include "fix_kelvin_break_accounts.h"
 #include "fix_kelvin_break_events.h"
 #include "fix_kelvin_break_seed.h"
+#include "fix_kelvin_break_window.h"
 #include "fix_heun.h"
 #include "fix_kelvin_noise.h"
 #include "fix_nve_2d.h"
@@ -89,6 +90,10 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   p.creator.v2 = (lammpsplugin_factory2 *) &fix_creator<FixKelvinBreakSeed>;
   reg(&p, lmp);
 
+  p.name = "kelvin/break/window";
+  p.info = "viscocrack moving window: a conveyor of strip rows around the crack tip";
+  p.creator.v2 = (lammpsplugin_factory2 *) &fix_creator<FixKelvinBreakWindow>;
+  reg(&p, lmp);
   p.name = "heun";
   p.info = "viscocrack Heun (explicit trapezoid) integrator";
   p.creator.v2 = (lammpsplugin_factory2 *) &fix_creator<FixViscocrackHeun>;
