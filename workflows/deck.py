@@ -10,7 +10,7 @@ Examples
 >>> from viscocrack.workflows.lattice import build_strip
 >>> from viscocrack.workflows.params import CrackParams
 >>> p = CrackParams(W=30, L=120, strain=0.045)
->>> g = crack_geometry(build_strip(p.strip_params()), p.tip_margin)
+>>> g = crack_geometry(build_strip(p.strip_params()), p)
 >>> round(g["xcut"], 4), g["ycut"], g["ystop"]
 (12.5574, 0.0, 116.5)
 """
@@ -56,23 +56,25 @@ def deck_path(name: str = CRACK_DECK) -> pathlib.Path:
     return path
 
 
-def crack_geometry(strip, tip_margin: float) -> dict[str, float]:
-    """The seed line, its start, the far stop and the tip band, from the strip as built.
+def crack_geometry(strip, params) -> dict[str, float]:
+    """The seed line, its start, the stop and the tip band, from the strip as built.
 
-    A resumed run passes the same numbers (its atoms have moved since), so they come
-    from the data file's strip, not from the atoms LAMMPS reads back.
+    The run stops when the tip passes ``ystop``: ``tip_margin`` before the far edge,
+    or ``advance`` beyond the lower edge when that is given (a windowed run has no far
+    edge).  A resumed run passes the same numbers (its atoms have moved since), so
+    they come from the data file's strip, not from the atoms LAMMPS reads back.
     """
     x, y = strip.positions[:, 0], strip.positions[:, 1]
+    ystop = (y.min() + params.advance) if params.advance > 0 else (y.max() - params.tip_margin)
     return {"xcut": float(0.5 * (x.min() + x.max())), "ycut": float(y.min()),
-            "ystop": float(y.max() - tip_margin),
-            "band": float(0.5 * (x.max() - x.min()) - TIP_BAND)}
+            "ystop": float(ystop), "band": float(0.5 * (x.max() - x.min()) - TIP_BAND)}
 
 
 def crack_deck_args(params, strip, *, data: str = "strip.data",
                     restart: str | None = None) -> list[str]:
     """``-var NAME VALUE`` arguments of one crack run (plus ``restart`` to resume)."""
     values = {"data": data, **params.deck_vars(),
-              **{k: repr(v) for k, v in crack_geometry(strip, params.tip_margin).items()}}
+              **{k: repr(v) for k, v in crack_geometry(strip, params).items()}}
     if restart is not None:
         values.update(resume="1", restart=restart)
     out = []

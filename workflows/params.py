@@ -63,6 +63,9 @@ def max_atoms() -> int:
     return int(mem // 2048)
 
 
+_DEFAULT_L = 275
+
+
 class DtLimitError(ValueError):
     """The time step is beyond the integrator's stability limit."""
 
@@ -120,10 +123,21 @@ class CrackParams:
         same run on any rank count.
     noise_kind : str
         "step" (the paper's correlation, per time step) or "white".
+    window : float
+        Length of a moving window along the strip [a] (fix kelvin/break/window): the
+        strip holds this many rows, and as the crack runs the rows far behind the tip
+        are moved ahead of it; 0: no window, the whole strip of L rows.  Sets L.
+    advance : float
+        Stop once the crack has advanced this far from the lower edge [a]; 0: at the
+        far edge (needed with a window).
+    window_ahead : float or None
+        Intact strip the window keeps ahead of the tip [a]; None: half the window.
+    window_shift, window_hold : int
+        Rows the window moves at a time; rows at its front held at the affine state.
     """
 
     W: int = _f(50, None, "nodes across the strip")
-    L: int = _f(275, None, "nodes along the strip")
+    L: int = _f(_DEFAULT_L, None, "nodes along the strip")
     strain: float = _f(0.035, None, "affine pre-strain eps_x of the strip")
     eta0: float = _f(1.0, "eta0", "dashpot constant along each bond")
     u_th: float = _f(0.1, "uth", "breaking threshold on |r - r0| [a]")
@@ -153,11 +167,28 @@ class CrackParams:
     noise_seed: int = _f(20001, "noise_seed", "random seed of the noise")
     noise_kind: str = _f("step", "noise_kind", "step (the paper's, per step) or white",
                          choices=("step", "white"))
+    window: float = _f(0.0, None, "moving window of this length along the strip [a]; sets L "
+                                  "(0: the whole strip)")
+    advance: float = _f(0.0, None, "stop when the crack has advanced this far [a] (0: at the "
+                                   "far edge; needed with --window)")
+    window_ahead: float | None = _f(None, "window_ahead", "strip the window keeps ahead of the "
+                                                          "tip [a] (default: half the window)")
+    window_shift: int = _f(10, "window_shift", "rows the window moves at a time")
+    window_hold: int = _f(2, "window_hold", "front rows of the window held at the affine state")
 
     def __post_init__(self):
         o = _OWNER
         set_ = lambda name, v: object.__setattr__(self, name, v)   # noqa: E731 (frozen)
         W = as_int(o, "W", self.W, 4, 100_000)
+        window = as_float(o, "window", self.window, 0.0, 1e6)
+        set_("window", window)
+        if window > 0:
+            # the strip of a windowed run is the window
+            rows = int(round(window))
+            if self.L not in (rows, _DEFAULT_L):
+                raise fail(o, "L", self.L, f"L = window = {rows} (the strip of a windowed run "
+                           "is the window: give one of them)")
+            set_("L", rows)
         L = as_int(o, "L", self.L, 4, 100_000_000)
         cap = max_atoms()
         require(o, "W", W, W * L <= cap,
@@ -199,6 +230,7 @@ class CrackParams:
                 f"noise_xi * noise_T <= 1 (K a)^2; got {self.noise_xi * self.noise_T:.3g}")
         set_("noise_seed", as_int(o, "noise_seed", self.noise_seed, 1, 2**63 - 1))
         one_of(o, "noise_kind", self.noise_kind, ("step", "white"))
+        self._check_window(W, L)
         # lattice checks (grips, strain below the threshold) live in StripParams
         try:
             self.strip_params()
@@ -216,6 +248,45 @@ class CrackParams:
                 f"CrackParams.dt = {self.dt} exceeds the {self.integrator} stability limit "
                 f"dt_crit = {limit:.4f} for eta0 = {self.eta0} (K = {self.K}, m = 1); use "
                 f"dt <= {limit:.4f}, or dt_force=True (--dt-force) to run anyway")
+
+    def _check_window(self, W: int, L: int) -> None:
+        o, set_ = _OWNER, (lambda name, v: object.__setattr__(self, name, v))
+        set_("advance", as_float(o, "advance", self.advance, 0.0, 1e9))
+        set_("window_shift", as_int(o, "window_shift", self.window_shift, 1, 10_000))
+        set_("window_hold", as_int(o, "window_hold", self.window_hold, 0, 10_000))
+        if self.window == 0:
+            require(o, "window_ahead", self.window_ahead, self.window_ahead is None,
+                    "None without a window (give window > 0)")
+            require(o, "advance", self.advance, self.advance < L - 1 - self.tip_margin,
+                    f"advance < L - 1 - tip_margin = {L - 1 - self.tip_margin:g} without a "
+                    "window (the strip ends there); 0 runs to the far edge")
+            return
+        width = float(theory.strip_width(W))
+        short = max(20.0, 1.5 * width)
+        require(o, "window", self.window, self.window >= short,
+                f"window >= max(20, 1.5 W_phys) = {short:.4g} a for W = {W}: a shorter window "
+                "changes the crack")
+        require(o, "advance", self.advance, self.advance > 0,
+                "advance > 0 with a window: the crack advance at which the run stops [a]")
+        ahead = 0.5 * L if self.window_ahead is None else self.window_ahead
+        set_("window_ahead", as_float(o, "window_ahead", ahead, 2.0, 0.75 * L,
+                                      need=f"2 <= window_ahead <= 3/4 of the window = "
+                                           f"{0.75 * L:g} a"))
+        require(o, "window_shift", self.window_shift,
+                self.window_shift + self.window_hold + 2 <= L // 2,
+                f"window_shift + window_hold + 2 <= window / 2 = {L // 2} rows")
+        if self.seed_length is not None:
+            require(o, "seed_length", self.seed_length, self.seed_length < L - self.window_ahead,
+                    f"seed_length < window - window_ahead = {L - self.window_ahead:g} a (the seed "
+                    "is cut inside the first window)")
+        need_t = self.advance / theory.wave_speed_R(K=self.K)
+        require(o, "tmax", self.tmax, self.tmax >= need_t,
+                f"tmax >= advance / c_R = {need_t:.4g} (even a crack at c_R needs that long to "
+                f"advance {self.advance:g} a); give a larger tmax")
+
+    @property
+    def windowed(self) -> bool:
+        return self.window > 0
 
     # ---- derived quantities -------------------------------------------------------------
     @property
@@ -242,7 +313,9 @@ class CrackParams:
         out = {}
         for f in deck_fields():
             x = getattr(self, f.name)
-            if x is None:
+            if f.name == "window_ahead":
+                x = x if self.windowed else 0.0             # the deck's "no window"
+            elif x is None:
                 x = 1e30                                    # the deck's "no limit"
             elif isinstance(x, bool):
                 x = int(x)

@@ -31,7 +31,8 @@ from viscocrack.analysis.readers import read_events, read_positions
 from viscocrack.analysis.tips import crack_path, tip_history
 from viscocrack.analysis.velocity import terminal_velocity, tip_velocity
 
-from .deck import TIP_BAND
+from .deck import TIP_BAND, crack_geometry
+from .lattice import build_strip
 from .fields import analyze_fields, check_dump_complete, run_thermo
 from .rundir import RunDirError, read_json, read_params, run_logs
 
@@ -122,7 +123,10 @@ def write_report(run_dir: str | os.PathLike, *, echo=None) -> dict:
     t, s = tip_history(events, axis="y")
     path = crack_path(events, axis="y")
     positions = read_positions(out / "strip.data")
-    y_far = (float(positions[:, 1].min()), float(positions[:, 1].max()))
+    # the far end of the crack's path: the strip's edge, or where the run stops when it
+    # is given an advance (a windowed run has no far edge)
+    geo = crack_geometry(build_strip(params_obj.strip_params()), params_obj)
+    y_far = (geo["ycut"], geo["ystop"] + (0.0 if params_obj.advance > 0 else params_obj.tip_margin))
     try:
         term = terminal_velocity(t, s, s_far=y_far[1])
         v_term, v_err = float(term.v), float(term.err)
@@ -158,7 +162,7 @@ def write_report(run_dir: str | os.PathLike, *, echo=None) -> dict:
         # breaks next to the grips: the clamped edges failing, not the crack
         "grip_breaks": int(np.sum((ex < x_lo + TIP_BAND) | (ex > x_hi - TIP_BAND))),
         "crack_length": float(s[-1] - y_far[0]) if len(s) else 0.0,
-        "reached_far_edge": bool(len(s) and s[-1] > y_far[1] - params_obj.tip_margin - 1.0),
+        "reached_far_edge": bool(len(s) and s[-1] > geo["ystop"] - 1.0),
         # 1: the crack outran the seed cut (ran by itself); 2: the cut stopped at its
         # length; 0: the cut was still the front when the run ended (trapped crack)
         "seed_state": int(seed_col[-1]) if len(seed_col) else None,
@@ -175,6 +179,18 @@ def write_report(run_dir: str | os.PathLike, *, echo=None) -> dict:
         "np": run.get("np"),
         "segments": len(run.get("segments", [])) or None,
     })
+    if params_obj.windowed:
+        win = thermo.get("v_win", np.zeros(1))
+        summary.update({
+            "window_energy_in": float(win[-1]),
+            "window_energy_out": float(thermo.get("v_wout", np.zeros(1))[-1]),
+            "crack_advance": float(s[-1] - geo["ycut"]) if len(s) else 0.0,
+            # the cost of the crack: atom-steps per unit of advance
+            "atom_steps_per_a": (float(run["n_atoms"] * run.get("steps_integrated", 0)
+                                       / (s[-1] - geo["ycut"]))
+                                 if len(s) and s[-1] > geo["ycut"] and run.get("n_atoms")
+                                 else None),
+        })
     # stress, Cotterell-Rice, heat maps and T-stress need the atom dumps
     fields = None
     if (out / "dump.atoms.lammpstrj").is_file():
