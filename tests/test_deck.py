@@ -31,8 +31,9 @@ def test_the_deck_variables_are_the_record():
 
 
 def test_every_crack_params_field_reaches_the_deck_or_the_strip():
-    # W, L, strain and grip_columns shape the data file; every other field is a -var
-    strip = {"W", "L", "strain", "grip_columns"}
+    # W, L, strain and grip_columns shape the data file, window sets L and advance the
+    # stop (ystop); every other field is a -var
+    strip = {"W", "L", "strain", "grip_columns", "window", "advance"}
     names = {f.name for f in dataclasses.fields(CrackParams)}
     assert {f.name for f in deck_fields()} == names - strip
 

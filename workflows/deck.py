@@ -42,6 +42,7 @@ DECK_ONLY = {
     "band": "breaks farther than this from the seed line do not move the tip",
     "tip_band": "the grip margin of that band (default TIP_BAND)",
     "blowup_tol": "energy drift, relative to the stored energy, that stops the run",
+    "window_every": "steps between two looks of the moving window at the tip",
 }
 
 
