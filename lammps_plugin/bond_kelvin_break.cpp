@@ -34,7 +34,7 @@ const char *const BondKelvinBreak::accounts_id = "KELVIN_BREAK_ACCOUNTS";
 
 BondKelvinBreak::BondKelvinBreak(LAMMPS *_lmp) :
     Bond(_lmp), break_mode(BREAK_BOTH), virial_elastic(0), damp_virial_request(0),
-    vdamp(nullptr), nmax_vdamp(0), vdamp_valid(0), k(nullptr), r0(nullptr), eta0(nullptr),
+    vdamp(nullptr), nmax_vdamp(0), vdamp_valid(0), watch(0), k(nullptr), r0(nullptr), eta0(nullptr),
     uth(nullptr), accounts(nullptr)
 {
   // broken bonds get type 0; the partial topology builder then skips them,
@@ -103,6 +103,55 @@ void BondKelvinBreak::compute(int eflag, int vflag)
     case 14: eval<1, 1, 1, 0>(); break;
     default: eval<1, 1, 1, 1>(); break;
   }
+  if (watch) watch_stretch();
+}
+
+/* ----------------------------------------------------------------------
+   the largest stretch of the intact bonds of each type (a forced crack's
+   consistency: no other bond may reach the stretch of the bond being cut);
+   a pass of its own, so that runs without the watch pay nothing for it
+------------------------------------------------------------------------- */
+
+void BondKelvinBreak::watch_stretch()
+{
+  const int ntypes = atom->nbondtypes;
+  if ((int) stretch_max.size() != ntypes + 1) {
+    stretch_max.assign(ntypes + 1, StretchMax{-1.0, 0.0, 0.0, -1e300, 0.0, 0.0, -1, -1});
+  }
+  double **x = atom->x;
+  int **bondlist = neighbor->bondlist;
+  const int nbondlist = neighbor->nbondlist;
+  const bigint step = update->ntimestep;
+  // a bond listed on two ranks (newton_bond off) is seen twice: harmless for a maximum
+  for (int n = 0; n < nbondlist; n++) {
+    const int type = bondlist[n][2];
+    if (type <= 0) continue;
+    const int i1 = bondlist[n][0], i2 = bondlist[n][1];
+    const double dx = x[i1][0] - x[i2][0], dy = x[i1][1] - x[i2][1], dz = x[i1][2] - x[i2][2];
+    const double dr = sqrt(dx * dx + dy * dy + dz * dz) - r0[type];
+    StretchMax &m = stretch_max[type];
+    if (fabs(dr) > m.absval) {
+      m.absval = fabs(dr);
+      m.absx = 0.5 * (x[i1][0] + x[i2][0]);
+      m.absy = 0.5 * (x[i1][1] + x[i2][1]);
+      m.abs_step = step;
+    }
+    if (dr > m.ten) {
+      m.ten = dr;
+      m.tenx = 0.5 * (x[i1][0] + x[i2][0]);
+      m.teny = 0.5 * (x[i1][1] + x[i2][1]);
+      m.ten_step = step;
+    }
+  }
+}
+
+void BondKelvinBreak::take_stretch(std::vector<StretchMax> &out)
+{
+  const int ntypes = atom->nbondtypes;
+  if ((int) stretch_max.size() != ntypes + 1)
+    stretch_max.assign(ntypes + 1, StretchMax{-1.0, 0.0, 0.0, -1e300, 0.0, 0.0, -1, -1});
+  out = stretch_max;
+  for (auto &m : stretch_max) m = StretchMax{-1.0, 0.0, 0.0, -1e300, 0.0, 0.0, -1, -1};
 }
 
 /* ---------------------------------------------------------------------- */
@@ -379,7 +428,10 @@ void BondKelvinBreak::coeff(int narg, char **arg)
   const double k_one = utils::numeric(FLERR, arg[1], false, lmp);
   const double r0_one = utils::numeric(FLERR, arg[2], false, lmp);
   const double eta0_one = utils::numeric(FLERR, arg[3], false, lmp);
-  const double uth_one = utils::numeric(FLERR, arg[4], false, lmp);
+  // u_th "none": the bond never breaks (bonds that hold the grips, or all but the crack
+  // line's in a study of the crack line alone)
+  const bool unbreakable = strcmp(arg[4], "none") == 0;
+  const double uth_one = unbreakable ? INFINITY : utils::numeric(FLERR, arg[4], false, lmp);
 
   if (!(k_one > 0.0))
     error->all(FLERR, "Bond coeff kelvin/break: K = {} is out of range; need K > 0", arg[1]);
@@ -387,9 +439,9 @@ void BondKelvinBreak::coeff(int narg, char **arg)
     error->all(FLERR, "Bond coeff kelvin/break: r0 = {} is out of range; need r0 > 0", arg[2]);
   if (!(eta0_one >= 0.0))
     error->all(FLERR, "Bond coeff kelvin/break: eta0 = {} is out of range; need eta0 >= 0", arg[3]);
-  if (!(uth_one >= 0.0) || !std::isfinite(uth_one))
-    error->all(FLERR, "Bond coeff kelvin/break: u_th = {} is out of range; need 0 <= u_th < inf",
-               arg[4]);
+  if (!unbreakable && (!(uth_one >= 0.0) || !std::isfinite(uth_one)))
+    error->all(FLERR, "Bond coeff kelvin/break: u_th = {} is out of range; need 0 <= u_th < inf, "
+               "or none (never breaks)", arg[4]);
 
   int count = 0;
   for (int i = ilo; i <= ihi; i++) {
@@ -443,7 +495,7 @@ double BondKelvinBreak::equilibrium_distance(int i)
 {
   // an intact bond is never longer than r0 + u_th: the ghost shell (1.5 x this +
   // skin) then covers exactly that plus the skin, as BPM styles do
-  if (break_mode == BREAK_OFF) return r0[i];
+  if (break_mode == BREAK_OFF || !std::isfinite(uth[i])) return r0[i];
   return (r0[i] + uth[i]) / 1.5;
 }
 
@@ -488,7 +540,10 @@ void BondKelvinBreak::read_restart(FILE *fp)
 void BondKelvinBreak::write_data(FILE *fp)
 {
   for (int i = 1; i <= atom->nbondtypes; i++)
-    fprintf(fp, "%d %.17g %.17g %.17g %.17g\n", i, k[i], r0[i], eta0[i], uth[i]);
+    if (std::isfinite(uth[i]))
+      fprintf(fp, "%d %.17g %.17g %.17g %.17g\n", i, k[i], r0[i], eta0[i], uth[i]);
+    else
+      fprintf(fp, "%d %.17g %.17g %.17g none\n", i, k[i], r0[i], eta0[i]);
 }
 
 /* ----------------------------------------------------------------------
@@ -505,7 +560,7 @@ double BondKelvinBreak::single(int type, double rsq, int /*i*/, int /*j*/, doubl
   const double r = sqrt(rsq);
   const double dr = r - r0[type];
   svector[0] = r0[type];
-  svector[1] = (uth[type] > 0.0) ? dr / uth[type] : 0.0;
+  svector[1] = (uth[type] > 0.0 && std::isfinite(uth[type])) ? dr / uth[type] : 0.0;
   if (r > 0.0) fforce = -k[type] * dr / r;
   return 0.5 * k[type] * dr * dr;
 }

@@ -44,6 +44,16 @@ class BondKelvinBreak : public Bond {
   // steps LAMMPS tallies per-atom virials (nullptr otherwise): xx yy zz xy xz yz
   void request_dashpot_virial() { damp_virial_request = 1; }
   double *const *dashpot_virial() const { return vdamp_valid ? vdamp : nullptr; }
+  // compute kelvin/break/stretch asks for the largest stretch of the intact bonds of
+  // each type, kept over every force evaluation until it takes them (take_stretch)
+  void request_stretch_watch() { watch = 1; }
+  struct StretchMax {
+    double absval, absx, absy;    // largest |r - r0| and the bond's midpoint then
+    double ten, tenx, teny;       // largest r - r0 (tension) and its midpoint
+    bigint abs_step, ten_step;    // steps they were reached
+  };
+  // this rank's maxima by bond type since the last call [1..nbondtypes]; resets them
+  void take_stretch(std::vector<StretchMax> &out);
 
  protected:
   int break_mode;        // BREAK_OFF, BREAK_BOTH or BREAK_TENSION
@@ -52,6 +62,8 @@ class BondKelvinBreak : public Bond {
   double **vdamp;        // per-atom damping virial (xx yy zz xy xz yz)
   int nmax_vdamp;
   int vdamp_valid;       // 1 if vdamp holds this step's values
+  int watch;
+  std::vector<StretchMax> stretch_max;
   double *k, *r0, *eta0, *uth;
   FixKelvinBreakAccounts *accounts;                // the energy books (owned: made in init_style)
   std::vector<KelvinBreakListener *> listeners;    // told of every broken bond, books first
@@ -60,6 +72,7 @@ class BondKelvinBreak : public Bond {
   // the one break hook: remove bond n for good and tell every listener
   void process_broken(int n, int i1, int i2, double r, double dr, int cut);
   template <int EVFLAG, int NEWTON_BOND, int VDAMP, int TWO_D> void eval();
+  void watch_stretch();
 };
 
 }    // namespace LAMMPS_NS

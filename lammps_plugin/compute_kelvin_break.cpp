@@ -1,8 +1,9 @@
 /* ----------------------------------------------------------------------
    viscocrack - compute kelvin/break and compute kelvin/break/atom
 
-   compute ID group kelvin/break        global vector of 3 (extensive)
-   compute ID group kelvin/break/atom   per-atom array of 6
+   compute ID group kelvin/break          global vector of 3 (extensive)
+   compute ID group kelvin/break/atom     per-atom array of 6
+   compute ID group kelvin/break/stretch  global array, a row per bond type
 ------------------------------------------------------------------------- */
 
 #include "compute_kelvin_break.h"
@@ -157,4 +158,59 @@ void ComputeKelvinBreakAtom::unpack_reverse_comm(int n, int *list, double *buf)
 double ComputeKelvinBreakAtom::memory_usage()
 {
   return (double) nmax * NCOLS * sizeof(double);
+}
+
+/* ---------------------------------------------------------------------- */
+
+ComputeKelvinBreakStretch::ComputeKelvinBreakStretch(LAMMPS *_lmp, int narg, char **arg) :
+    Compute(_lmp, narg, arg), bond(nullptr), nrows(0), out(nullptr)
+{
+  if (narg != 3)
+    error->all(FLERR, "Compute kelvin/break/stretch takes no arguments after the group");
+  if (igroup != 0) error->all(FLERR, "Compute kelvin/break/stretch: group must be all");
+  array_flag = 1;
+  nrows = atom->nbondtypes;
+  if (nrows < 1) error->all(FLERR, "Compute kelvin/break/stretch needs bond types");
+  size_array_rows = nrows;
+  size_array_cols = NCOLS;
+  extarray = 0;
+  memory->create(out, nrows, NCOLS, "kelvin/break/stretch:out");
+  array = out;
+}
+
+ComputeKelvinBreakStretch::~ComputeKelvinBreakStretch()
+{
+  memory->destroy(out);
+}
+
+void ComputeKelvinBreakStretch::init()
+{
+  bond = find_bond(lmp, error, "kelvin/break/stretch");
+  bond->request_stretch_watch();
+}
+
+void ComputeKelvinBreakStretch::compute_array()
+{
+  invoked_array = update->ntimestep;
+  std::vector<BondKelvinBreak::StretchMax> mine;
+  bond->take_stretch(mine);
+  struct { double v; int rank; } in[2], res[2];
+  for (int t = 1; t <= nrows; t++) {
+    const auto &m = mine[t];
+    in[0] = {m.absval, comm->me};
+    in[1] = {m.ten, comm->me};
+    MPI_Allreduce(in, res, 2, MPI_DOUBLE_INT, MPI_MAXLOC, world);
+    double where[6] = {m.absx, m.absy, (double) m.abs_step, m.tenx, m.teny, (double) m.ten_step};
+    MPI_Bcast(where, 3, MPI_DOUBLE, res[0].rank, world);
+    MPI_Bcast(where + 3, 3, MPI_DOUBLE, res[1].rank, world);
+    double *row = out[t - 1];
+    row[0] = res[0].v;
+    row[1] = where[0];
+    row[2] = where[1];
+    row[3] = where[2];
+    row[4] = res[1].v;
+    row[5] = where[3];
+    row[6] = where[4];
+    row[7] = where[5];
+  }
 }

@@ -43,6 +43,23 @@ class ComputeKelvinBreakAtom : public Compute {
   double **out;
 };
 
+// global array, one row per bond type: the largest stretch of the intact bonds of that
+// type since the compute was last invoked (|r - r0| with its midpoint x y and step,
+// then r - r0 in tension with its midpoint and step)
+class ComputeKelvinBreakStretch : public Compute {
+ public:
+  enum { NCOLS = 8 };
+  ComputeKelvinBreakStretch(class LAMMPS *, int, char **);
+  ~ComputeKelvinBreakStretch() override;
+  void init() override;
+  void compute_array() override;
+
+ protected:
+  BondKelvinBreak *bond;
+  int nrows;
+  double **out;
+};
+
 }    // namespace LAMMPS_NS
 
 #endif

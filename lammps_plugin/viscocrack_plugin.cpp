@@ -119,4 +119,9 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   p.info = "viscocrack per-atom heat, broken bonds and dashpot stress";
   p.creator.v2 = (lammpsplugin_factory2 *) &compute_creator<ComputeKelvinBreakAtom>;
   reg(&p, lmp);
+
+  p.name = "kelvin/break/stretch";
+  p.info = "viscocrack largest stretch of the intact bonds of each type";
+  p.creator.v2 = (lammpsplugin_factory2 *) &compute_creator<ComputeKelvinBreakStretch>;
+  reg(&p, lmp);
 }

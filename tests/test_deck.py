@@ -17,7 +17,8 @@ from viscocrack.workflows.params import CrackParams, deck_fields
 def test_the_deck_variables_are_the_record():
     defaults = deck.deck_defaults()
     fields = {f.metadata["deck"]: f for f in deck_fields()}
-    assert set(defaults) == set(fields) | set(deck.DECK_ONLY)
+    derived = CrackParams().derived_deck_vars()
+    assert set(defaults) == set(fields) | set(deck.DECK_ONLY) | set(derived)
     assert not set(fields) & set(deck.DECK_ONLY)
     p = CrackParams()
     for name, f in fields.items():
@@ -31,9 +32,10 @@ def test_the_deck_variables_are_the_record():
 
 
 def test_every_crack_params_field_reaches_the_deck_or_the_strip():
-    # W, L, strain and grip_columns shape the data file, window sets L and advance the
-    # stop (ystop); every other field is a -var
-    strip = {"W", "L", "strain", "grip_columns", "window", "advance"}
+    # W, L, strain, grip_columns and held_columns shape the data file, window sets L,
+    # advance the stop (ystop), crack_line_only the thresholds; every other field is a -var
+    strip = {"W", "L", "strain", "grip_columns", "window", "advance", "held_columns",
+             "crack_line_only"}
     names = {f.name for f in dataclasses.fields(CrackParams)}
     assert {f.name for f in deck_fields()} == names - strip
 

@@ -400,11 +400,30 @@ def test_write_data_bond_types(tmp_path):
     seeded = build_strip(StripParams(6, 6, seed_bond_type=True))
     with pytest.raises(ValueError, match="bond_types = 1"):
         datafile.write_data(seeded, tmp_path / "c.data", bond_types=1)
-    with pytest.raises(ValueError, match="bond_types = 3"):
-        datafile.write_data(s, tmp_path / "c.data", bond_types=3)
+    with pytest.raises(ValueError, match="bond_types = 4"):
+        datafile.write_data(s, tmp_path / "c.data", bond_types=4)
+    held = build_strip(StripParams(12, 6, held_columns=2, seed_bond_type=True))
+    with pytest.raises(ValueError, match="bond_types = 2 is out of range"):
+        datafile.write_data(held, tmp_path / "c.data", bond_types=2)
     with pytest.raises(ValueError, match="single line"):
         datafile.write_data(s, tmp_path / "c.data", comment="two\nlines")
     assert not (tmp_path / "c.data").exists()
+
+
+def test_held_columns_mark_the_bonds_next_to_the_grips():
+    """Every bond with an atom within held_columns of a grip is type 3, the crack line
+    stays type 2, every other bond type 1."""
+    p = StripParams(12, 8, grip_columns=1, held_columns=2, seed_bond_type=True)
+    s = build_strip(p)
+    col = s.column[s.bonds]                       # (M, 2) columns of the two atoms
+    near = ((col < 3) | (col >= 9)).any(axis=1)
+    crossing = np.zeros(len(s.bonds), bool)
+    crossing[lattice.bonds_crossing_centre(s)] = True
+    assert np.all(s.bond_types[crossing] == 2)
+    assert np.all(s.bond_types[near & ~crossing] == 3)
+    assert np.all(s.bond_types[~near & ~crossing] == 1)
+    with pytest.raises(ValueError, match="held_columns = 4 is out of range"):
+        StripParams(12, 8, held_columns=4)
 
 
 def test_write_data_is_atomic(tmp_path, monkeypatch):

@@ -16,6 +16,8 @@ import sys
 import time
 import typing
 
+import numpy as np
+
 from . import launch
 from .demo import DemoParams, run_demo
 from .params import CrackParams
@@ -23,6 +25,7 @@ from .report import write_report
 from .reproduce import FIGURES, make_figures, run_reproduction, sweep_file
 from .rundir import RunDirError
 from .run import RunFailed, resume_crack, run_crack
+from .steady import SteadyParams, run_steady
 from .sweep import (FAILED, FINISHED, SweepError, SweepInterrupted, launcher_rank0, load_sweep,
                     member_states, read_table, run_sweep)
 
@@ -206,6 +209,62 @@ def _reproduce_main(args) -> int:
     return 0
 
 
+# ---- steady ------------------------------------------------------------------------------
+def _speeds(text: str) -> tuple:
+    """'0.1,0.2,0.5' or 'lo:hi:n' (n evenly spaced, both ends included), in c_R."""
+    if ":" in text:
+        lo, hi, n = text.split(":")
+        return tuple(float(v) for v in np.round(np.linspace(float(lo), float(hi), int(n)), 6))
+    return tuple(float(v) for v in text.split(",") if v.strip())
+
+
+def _add_steady_arguments(p: argparse.ArgumentParser) -> None:
+    d = SteadyParams()
+    p.add_argument("--eta0", type=float, nargs="+", default=list(d.eta0),
+                   help=f"dissipations (default {' '.join(map(str, d.eta0))})")
+    p.add_argument("--W", type=int, nargs="+", default=list(d.W),
+                   help=f"strip widths, even (default {' '.join(map(str, d.W))})")
+    p.add_argument("--speeds", default=",".join(map(str, d.speeds)),
+                   help="forced speeds in c_R: a list 0.1,0.2 or a range lo:hi:n")
+    p.add_argument("--delta-applied", type=float, default=d.delta_applied,
+                   help=f"Delta of the applied strain (default {d.delta_applied})")
+    p.add_argument("--window-widths", type=float, default=d.window_widths,
+                   help=f"window length in strip widths (default {d.window_widths})")
+    p.add_argument("--advance-widths", type=float, default=d.advance_widths,
+                   help=f"crack advance in strip widths (default {d.advance_widths})")
+    p.add_argument("--dt", type=float, default=None, help="time step (default min(0.02, dt_crit/2))")
+    p.add_argument("-o", "--output", default="runs/steady", help="output folder")
+    p.add_argument("--ranks-per-run", type=int, default=1, metavar="K")
+    p.add_argument("--mode", choices=("auto", "serial", "mpi"), default="auto")
+    p.add_argument("--retry-failed", action="store_true")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress line")
+
+
+def _steady_main(args) -> int:
+    """0 done, 2 bad arguments or output folder, 128 + signal when interrupted."""
+    try:
+        params = SteadyParams(eta0=tuple(args.eta0), W=tuple(args.W), speeds=_speeds(args.speeds),
+                              delta_applied=args.delta_applied,
+                              window_widths=args.window_widths,
+                              advance_widths=args.advance_widths, dt=args.dt)
+        curves = run_steady(params, args.output, ranks_per_run=args.ranks_per_run,
+                            progress=not args.quiet, mode=args.mode,
+                            retry_failed=args.retry_failed)
+    except (ValueError, SweepError, RunDirError) as exc:
+        _say(f"viscocrack steady: {exc}")
+        return 2
+    except SweepInterrupted as exc:
+        return 128 + exc.signum
+    if not launcher_rank0():
+        return 0
+    print(f"steady.h5, steady.json and steady.png in {args.output}")
+    for (W, eta0), c in sorted(curves.items()):
+        f = c["features"]
+        print(f"  W {W}, eta0 {eta0:g}: v_c = {f['v_c']} c_R, Delta_c = {f['delta_c']}, "
+              f"smallest steady v = {f['v_gap']} c_R")
+    return 0
+
+
 # ---- demo, info ----------------------------------------------------------------------------
 def _demo_main(args) -> int:
     kw = {"np": args.np} | ({"steps": args.steps} if args.steps else {})
@@ -264,11 +323,19 @@ def build_parser() -> argparse.ArgumentParser:
         description="Run (or resume) inputs/sweeps/repro_{" + ",".join(FIGURES) + "}[_quick].toml "
                     "and draw their figures with numbers.json (docs/REPRODUCTION.md).")
     _add_reproduce_arguments(rep)
+    st = sub.add_parser(
+        "steady", help="the steady-state branch Delta(v) of forced cracks and its consistency "
+                       "limit",
+        description="Run (or resume) forced cracks (the crack line cut at v, no other bond "
+                    "breaking) in a moving window for every eta0, W and v, and draw Delta(v) "
+                    "with the consistency limit (docs/steady_state.md).")
+    _add_steady_arguments(st)
     return parser
 
 
 _COMMANDS = {"run": _run_main, "analyze": _analyze_main, "sweep": _sweep_main,
-             "reproduce": _reproduce_main, "demo": _demo_main, "info": _info_main}
+             "reproduce": _reproduce_main, "steady": _steady_main, "demo": _demo_main,
+             "info": _info_main}
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -89,10 +89,9 @@ def write_data(
         The strip to write.
     path : str or os.PathLike
         Destination file.
-    bond_types : {1, 2}, optional
-        Number of bond types in the header. The default is 2 if
-        ``strip.params.seed_bond_type`` is set, else 1. 1 is an error when the
-        strip has bonds of type 2.
+    bond_types : {1, 2, 3}, optional
+        Number of bond types in the header; at least the largest type of the strip
+        (2 with ``seed_bond_type``, 3 with ``held_columns``).  Default: that type.
     comment : str, optional
         A single line appended to the title line. The title line always
         records the strip parameters.
@@ -102,15 +101,16 @@ def write_data(
     pathlib.Path
         ``path``.
     """
+    top = max(1, int(strip.bond_types.max()) if strip.n_bonds else 1,
+              2 if strip.params.seed_bond_type else 1)
     if bond_types is None:
-        bond_types = 2 if strip.params.seed_bond_type else 1
-    if isinstance(bond_types, bool) or bond_types not in (1, 2):
-        raise ValueError(f"write_data: bond_types = {bond_types!r} is not allowed: need 1 or 2")
-    if strip.n_bonds and int(strip.bond_types.max()) > bond_types:
+        bond_types = top
+    if isinstance(bond_types, bool) or bond_types not in (1, 2, 3):
+        raise ValueError(f"write_data: bond_types = {bond_types!r} is not allowed: need 1, 2 or 3")
+    if bond_types < top:
         raise ValueError(
             f"write_data: bond_types = {bond_types} is out of range: the strip has "
-            f"bonds of type {int(strip.bond_types.max())} (seed_bond_type=True); need 2"
-        )
+            f"bonds of type {top} (seed_bond_type / held_columns); need {top} or more")
     if comment is not None and ("\n" in comment or "\r" in comment):
         raise ValueError("write_data: comment must be a single line")
 

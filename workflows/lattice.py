@@ -113,6 +113,7 @@ from viscocrack.analysis import checks
 __all__ = [
     "ATOM_TYPES",
     "BOND_TYPE_BULK",
+    "BOND_TYPE_HELD",
     "BOND_TYPE_SEED",
     "N_ATOM_TYPES",
     "ORIENTATIONS",
@@ -140,6 +141,8 @@ N_ATOM_TYPES = len(ATOM_TYPES)
 BOND_TYPE_BULK = 1
 #: Bond type of the bonds that cross the centre line when ``seed_bond_type``.
 BOND_TYPE_SEED = 2
+#: Bond type of the bonds next to the grips when ``held_columns`` > 0 (they hold).
+BOND_TYPE_HELD = 3
 #: Allowed values of ``StripParams.orientation``.
 ORIENTATIONS = ("paper", "rotated")
 
@@ -285,6 +288,10 @@ class StripParams:
         If True, the bonds that cross the centre line ``x = centre_x`` get
         bond type 2 (all others type 1) so that a seed-crack step can select
         them. In the paper orientation this needs an even W.
+    held_columns : int, default 0
+        Bonds with an atom in the ``held_columns`` columns next to either grip get bond
+        type 3 (a deck can make them unbreakable, so that the grips hold); crack-line
+        bonds stay type 2.  ``0 <= held_columns``, and at least two columns between.
     box_margin : float, default 5.0
         Empty space between the atoms and each face of the x-y box, in units
         of ``a``, ``box_margin > 0``.
@@ -299,6 +306,7 @@ class StripParams:
     u_th: float = 0.1
     mass: float = 1.0
     seed_bond_type: bool = False
+    held_columns: int = 0
     box_margin: float = 5.0
 
     def __post_init__(self):
@@ -375,6 +383,14 @@ class StripParams:
                 "seed_bond_type=True in the paper orientation (with odd W the "
                 "centre line runs through a column of nodes and crosses no bond)"
             )
+
+        g_held = (W - 2) // 2 - g - 1
+        need = (f"an integer 0 <= held_columns <= {max(g_held, 0)} (two free columns between "
+                f"the held bands for W = {W}, grip_columns = {g})")
+        held = _as_int("held_columns", self.held_columns, need)
+        if not 0 <= held <= max(g_held, 0):
+            raise _bad("held_columns", held, need)
+        set_("held_columns", held)
 
         margin = _as_float(
             "box_margin", self.box_margin, "a finite box_margin > 0 (units of a)"
@@ -592,6 +608,9 @@ def build_strip(params: StripParams) -> Strip:
         pos[:, 0] = x_c + (1.0 + p.prestrain) * (ref[:, 0] - x_c)
 
     bond_types = np.full(len(bonds), BOND_TYPE_BULK, dtype=np.int64)
+    if p.held_columns:
+        near = (i < p.grip_columns + p.held_columns) | (i >= p.W - p.grip_columns - p.held_columns)
+        bond_types[near[bonds[:, 0]] | near[bonds[:, 1]]] = BOND_TYPE_HELD
     if p.seed_bond_type:
         bond_types[_crossing(ref, bonds, x_c)] = BOND_TYPE_SEED
 

@@ -134,6 +134,18 @@ class CrackParams:
         Intact strip the window keeps ahead of the tip [a]; None: half the window.
     window_shift, window_hold : int
         Rows the window moves at a time; rows at its front held at the affine state.
+    forced : bool
+        A forced crack: the seed cut is the crack and runs at ``seed_speed`` (0 <
+        seed_speed < c_R) to the end, no bond breaks by itself (``break_mode`` becomes
+        "off", ``seed_release`` 0), and the largest stretch of the intact bonds of each
+        type is recorded (``stretch.txt``); needs an even W (the crack line's bonds are
+        type 2).
+    crack_line_only : bool
+        Only the crack line's bonds can break (as the steady-state theory assumes);
+        needs an even W.
+    held_columns : int
+        Bonds with an atom within this many columns of a grip never break (the grips
+        hold); 0: they break like the others.
     """
 
     W: int = _f(50, None, "nodes across the strip")
@@ -175,6 +187,10 @@ class CrackParams:
                                                           "tip [a] (default: half the window)")
     window_shift: int = _f(10, "window_shift", "rows the window moves at a time")
     window_hold: int = _f(2, "window_hold", "front rows of the window held at the affine state")
+    forced: bool = _f(False, "forced", "a forced crack: the seed cut runs at --seed-speed to the "
+                                       "end, no bond breaks by itself, stretches are recorded")
+    crack_line_only: bool = _f(False, None, "only the crack line's bonds can break")
+    held_columns: int = _f(0, None, "bonds within this many columns of a grip never break")
 
     def __post_init__(self):
         o = _OWNER
@@ -202,10 +218,24 @@ class CrackParams:
         set_("K", as_float(o, "K", self.K, 0.0, 1e6, lo_open=True))
         set_("dt", as_float(o, "dt", self.dt, 0.0, 10.0, lo_open=True, need="dt > 0"))
         one_of(o, "integrator", self.integrator, ("verlet", "heun"))
-        cT = theory.wave_speed_T(K=self.K)
-        set_("seed_speed", as_float(o, "seed_speed", self.seed_speed, 0.0, 0.5 * cT,
-                                    lo_open=True, hi_open=True,
-                                    need=f"0 < seed_speed < c_T/2 = {0.5 * cT:.4f}"))
+        require(o, "forced", self.forced, isinstance(self.forced, bool), "True or False")
+        require(o, "crack_line_only", self.crack_line_only,
+                isinstance(self.crack_line_only, bool), "True or False")
+        if self.forced:
+            cR = theory.wave_speed_R(K=self.K)
+            set_("seed_speed", as_float(o, "seed_speed", self.seed_speed, 0.0, cR,
+                                        lo_open=True, hi_open=True,
+                                        need=f"0 < seed_speed < c_R = {cR:.4f} for a forced "
+                                             "crack"))
+            set_("break_mode", "off")
+            set_("seed_release", 0.0)
+            require(o, "seed_length", self.seed_length, self.seed_length is None,
+                    "None for a forced crack (its cut runs to the end)")
+        else:
+            cT = theory.wave_speed_T(K=self.K)
+            set_("seed_speed", as_float(o, "seed_speed", self.seed_speed, 0.0, 0.5 * cT,
+                                        lo_open=True, hi_open=True,
+                                        need=f"0 < seed_speed < c_T/2 = {0.5 * cT:.4f}"))
         set_("seed_release", as_float(o, "seed_release", self.seed_release, 0.0, float(L)))
         if self.seed_length is not None:
             set_("seed_length", as_float(o, "seed_length", self.seed_length, 0.0, L - 2.0,
@@ -217,7 +247,8 @@ class CrackParams:
         steps = math.ceil(self.tmax / self.dt)
         require(o, "tmax", self.tmax, steps <= MAX_STEPS,
                 f"tmax / dt <= {MAX_STEPS:.0e} steps (got {steps:.3g})")
-        one_of(o, "break_mode", self.break_mode, ("both", "tension"))
+        one_of(o, "break_mode", self.break_mode, ("both", "tension", "off") if self.forced
+               else ("both", "tension"))
         for name in ("thermo_every", "events_every", "restart_every"):
             set_(name, as_int(o, name, getattr(self, name), 1, MAX_EVERY))
         set_("dump_every", as_int(o, "dump_every", self.dump_every, 0, MAX_EVERY))
@@ -304,8 +335,11 @@ class CrackParams:
         return math.ceil(self.tmax / self.dt)
 
     def strip_params(self) -> StripParams:
+        # the crack line's bonds are a type of their own where a run treats them apart
         return StripParams(W=self.W, L=self.L, grip_columns=self.grip_columns,
-                           prestrain=self.strain, u_th=self.u_th)
+                           prestrain=self.strain, u_th=self.u_th,
+                           seed_bond_type=self.forced or self.crack_line_only,
+                           held_columns=self.held_columns)
 
     def deck_vars(self) -> dict[str, str]:
         """``-var`` values of ``inputs/in.crack.lmp`` (the data file and the strip's
@@ -320,7 +354,13 @@ class CrackParams:
             elif isinstance(x, bool):
                 x = int(x)
             out[f.metadata["deck"]] = repr(x) if isinstance(x, float) else str(x)
+        out.update(self.derived_deck_vars())
         return out
+
+    def derived_deck_vars(self) -> dict[str, str]:
+        """Deck variables that follow from several fields: the thresholds by bond type."""
+        return {"uth_bulk": "none" if self.crack_line_only else repr(self.u_th),
+                "uth_held": "none"}
 
     def as_dict(self) -> dict:
         d = dataclasses.asdict(self)

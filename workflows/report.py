@@ -28,6 +28,7 @@ from viscocrack.analysis.figures import plot_crack
 from viscocrack.analysis.files import atomic_savefig, atomic_write, write_json
 from viscocrack.analysis.hdf5 import write_h5_groups
 from viscocrack.analysis.readers import read_events, read_positions
+from viscocrack.analysis.steady import forced_crack, read_stretch_watch
 from viscocrack.analysis.tips import crack_path, tip_history
 from viscocrack.analysis.velocity import terminal_velocity, tip_velocity
 
@@ -179,6 +180,8 @@ def write_report(run_dir: str | os.PathLike, *, echo=None) -> dict:
         "np": run.get("np"),
         "segments": len(run.get("segments", [])) or None,
     })
+    if params_obj.forced:
+        summary.update(_forced_summary(out, params_obj, events, geo, warnings))
     if params_obj.windowed:
         win = thermo.get("v_win", np.zeros(1))
         summary.update({
@@ -211,6 +214,30 @@ def write_report(run_dir: str | os.PathLike, *, echo=None) -> dict:
         for w in warnings:
             echo(f"warning: {w}")
     return summary
+
+
+def _forced_summary(out, p, events, geo, warnings) -> dict:
+    """The steady state of a forced crack: s*, Delta(v) and the consistency ratios."""
+    if not (out / "stretch.txt").is_file():
+        return {"forced_error": f"{out / 'stretch.txt'} is missing"}
+    try:
+        f = forced_crack(events, read_stretch_watch(out / "stretch.txt"), speed=p.seed_speed,
+                         y0=geo["ycut"], xc=geo["xcut"], dt=p.dt, delta_applied=p.delta,
+                         u_th=p.u_th, K=p.K)
+    except ValueError as exc:
+        return {"forced_error": str(exc)}
+    if abs(f.drift) > 2e-3:
+        warnings.append(f"the forced crack is not steady: its stretch at the cut changed by "
+                        f"{f.drift:.2%} over the steady part; run a longer --advance")
+    return {"forced_stretch_at_cut": f.cut.s_star, "forced_stretch_err": f.cut.err,
+            "forced_stretch_scatter": f.cut.scatter, "forced_stretch_rate": f.cut.rate,
+            "forced_stretch_families": list(f.cut.by_orientation), "forced_drift": f.drift,
+            "forced_delta": f.delta, "forced_speed_cR": f.speed_cR,
+            "forced_ratio_offline": f.ratio_offline,
+            "forced_ratio_offline_tension": f.ratio_offline_tension,
+            "forced_ratio_line": f.ratio_line, "forced_ratio_line_tension": f.ratio_line_tension,
+            "forced_offline_dy": f.offline_where["dy"], "forced_offline_dx": f.offline_where["dx"],
+            "forced_steady_from": f.steady_from}
 
 
 def _lammps_performance(logs) -> float | None:

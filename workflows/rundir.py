@@ -38,6 +38,7 @@ __all__ = ["RunDirError", "RUN_MARKERS", "new_run_dir", "check_output_dir", "pre
 RUN_MARKERS = ("params.json", "log.lammps", "events.txt", "summary.json")
 #: every file a run (and its report) writes; ``--overwrite`` removes these only
 RUN_FILES = RUN_MARKERS + ("strip.data", "run.json", "lammps.out", "results.h5", "crack.png",
+                           "stretch.txt",
                            "velocity.png", "dump.atoms.lammpstrj", "crack.restart",
                            "crack.restart.a", "crack.restart.b")
 
@@ -195,6 +196,22 @@ def truncate_after(out: pathlib.Path, step: int) -> None:
         keep = [ln for ln in lines if ln.startswith("#") or not ln.strip()
                 or (ln.endswith("\n") and ln.split()[0].isdigit() and int(ln.split()[0]) <= step)]
         atomic_write(ev, lambda p: pathlib.Path(p).write_text("".join(keep)))
+    watch = out / "stretch.txt"      # a forced crack's stretch watch: blocks 'step rows'
+    if watch.is_file():
+        lines = watch.read_text(errors="replace").splitlines(keepends=True)
+        keep, k = [], 0
+        while k < len(lines):
+            ln = lines[k]
+            if ln.startswith("#"):
+                keep.append(ln)
+                k += 1
+                continue
+            head = ln.split()
+            if len(head) != 2 or int(head[0]) > step:
+                break
+            keep += lines[k:k + 1 + int(head[1])]
+            k += 1 + int(head[1])
+        atomic_write(watch, lambda p: pathlib.Path(p).write_text("".join(keep)))
     dump = out / "dump.atoms.lammpstrj"
     if dump.is_file():
         cut = None
