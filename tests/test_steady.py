@@ -1,0 +1,111 @@
+"""Forced steady cracks: their steady state, the branch Delta(v) against a free crack,
+its independence of the applied strain, the consistency ratios, viscocrack steady."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from viscocrack.analysis import theory
+from viscocrack.workflows import cli
+from viscocrack.workflows.params import CrackParams
+from viscocrack.workflows.run import run_crack
+from viscocrack.workflows.steady import branch_features as features
+
+CR = theory.wave_speed_R()
+W = 16
+WIDTH = float(theory.strip_width(W))
+EPS_G = float(theory.griffith_strain(W))
+
+
+def forced(v_cR, delta_applied=1.84, eta0=1.0):
+    return CrackParams(W=W, eta0=eta0, strain=delta_applied * EPS_G, forced=True,
+                       seed_speed=v_cR * CR, window=4 * WIDTH, advance=10 * WIDTH, dt=0.02,
+                       tmax=12 * WIDTH / (v_cR * CR) + 50, dump_every=0, thermo_every=50)
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    base = tmp_path_factory.mktemp("steady")
+    out = {"a": run_crack(forced(0.5), base / "a", progress=False),
+           "b": run_crack(forced(0.5, delta_applied=0.92), base / "b", progress=False),
+           "c": run_crack(forced(0.5, delta_applied=0.46), base / "c", progress=False)}
+    return base, out
+
+
+def test_a_forced_crack_reaches_a_steady_state_with_the_lattice_symmetry(runs):
+    s = runs[1]["a"]
+    assert s["broken_bonds"] > 200 and s["grip_breaks"] == 0
+    assert abs(s["forced_drift"]) < 2e-3                  # s* the same over the steady part
+    fam = s["forced_stretch_families"]
+    # the two bond families of the crack line are images of each other (glide symmetry)
+    assert fam[0] == pytest.approx(fam[1], rel=2e-4)
+    assert s["forced_stretch_err"] < 1e-3 * s["forced_stretch_at_cut"]
+    assert s["forced_speed_cR"] == pytest.approx(0.5, rel=1e-12)
+    # the crack line rises to the cut: no crack-line bond ahead beyond s* (up to the
+    # jitter of time-stepped cuts), and the off-line bonds stay below it at 0.5 c_R
+    assert s["forced_ratio_line"] < 1 + 5 * s["forced_stretch_scatter"] / s["forced_stretch_at_cut"]
+    assert 0.5 < s["forced_ratio_offline"] < 1
+
+
+def test_the_branch_is_the_linear_lattice_s_up_to_a_first_order_nonlinearity(runs):
+    """The linear lattice scales with the strain, so Delta(v) does not depend on the
+    applied strain; the geometric nonlinearity of the bonds moves it by an amount
+    proportional to the strain: halving the strain halves the change (measured at W =
+    16: -2.1 % from Delta_applied 0.92 to 1.84, -1.0 % from 0.46 to 0.92)."""
+    a, b, c = (runs[1][k]["forced_delta"] for k in "abc")
+    d1, d2 = a - b, b - c
+    assert abs(d1) < 0.05 * b
+    assert d1 == pytest.approx(2 * d2, rel=0.3)
+    linear = c - d2                           # extrapolated to zero strain
+    assert abs(c - linear) < 0.015 * linear
+
+
+def test_a_free_crack_at_delta_of_v_runs_at_v(runs, tmp_path):
+    """The free crack (only the crack line can break, so it stays straight; in a window,
+    so it is long and steady) driven at the Delta the forced crack at 0.5 c_R needs, runs
+    at 0.5 c_R."""
+    a = runs[1]["a"]
+    free = CrackParams(W=W, eta0=1.0, strain=a["forced_delta"] * EPS_G, crack_line_only=True,
+                       window=4 * WIDTH, advance=10 * WIDTH, dt=0.02, dump_every=0,
+                       tmax=20 * WIDTH / (0.2 * CR))
+    s = run_crack(free, tmp_path / "free", progress=False)
+    assert s["ran_by_itself"] and not s["branched"]
+    assert s["terminal_velocity_cR"] == pytest.approx(0.5, abs=0.01)
+
+
+def test_branch_features_read_the_threshold_the_gap_and_the_limit():
+    v = np.array([0.1, 0.2, 0.3, 0.5, 0.7, 0.8])
+    delta = np.array([2.0, 1.7, 1.75, 1.9, 2.2, 2.5])
+    ratio = np.array([0.8, 0.85, 0.86, 0.9, 0.98, 1.04])
+    f = features(v, delta, ratio)
+    assert f["delta_c"] == 1.7 and f["v_gap"] == 0.2 and f["gap_resolved"]
+    assert f["v_c"] == pytest.approx(0.7 + 0.1 * (1 - 0.98) / (1.04 - 0.98))
+    assert f["stable"] == [0.2, f["v_c"]]
+    assert features(v, delta, ratio * 0.5)["v_c"] is None
+
+
+def test_viscocrack_steady_writes_the_curve(tmp_path):
+    out = tmp_path / "st"
+    assert cli.main(["steady", "--eta0", "1", "--W", str(W), "--speeds", "0.4,0.6",
+                     "--window-widths", "3", "--advance-widths", "6", "-o", str(out), "-q"]) == 0
+    curves = json.loads((out / "steady.json").read_text())
+    assert len(curves) == 1 and curves[0]["W"] == W and len(curves[0]["forced_delta"]) == 2
+    d = curves[0]["forced_delta"]
+    assert 1.2 < d[0] < d[1] < 4          # faster cracks need more driving here
+    assert (out / "steady.png").stat().st_size > 1000 and (out / "steady.h5").is_file()
+    # a rerun finds the members done and runs nothing
+    assert cli.main(["steady", "--eta0", "1", "--W", str(W), "--speeds", "0.4,0.6",
+                     "--window-widths", "3", "--advance-widths", "6", "-o", str(out), "-q"]) == 0
+
+
+@pytest.mark.parametrize("argv,message", [
+    (["--W", "15"], "even W"),
+    (["--speeds", "0.5,1.2"], "0 < v < 1"),
+    (["--eta0", "-1"], "eta0"),
+])
+def test_viscocrack_steady_refuses_bad_input(tmp_path, capsys, argv, message):
+    assert cli.main(["steady", *argv, "-o", str(tmp_path / "x")]) == 2
+    assert message in capsys.readouterr().err
