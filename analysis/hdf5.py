@@ -6,7 +6,22 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["write_h5_groups", "read_h5_group"]
+__all__ = ["write_h5_groups", "read_h5_group", "open_h5"]
+
+
+def open_h5(path, what: str = "results file"):
+    """``h5py.File(path, "r")``, or a ValueError that names the file and what to do
+    (h5py says only "unable to open file" for a file cut short or not HDF5)."""
+    import h5py
+
+    try:
+        return h5py.File(path, "r")
+    except FileNotFoundError:
+        raise ValueError(f"{path} is missing") from None
+    except OSError as exc:
+        raise ValueError(f"{path} is not a readable {what} ({exc}); it was cut short or is not "
+                         "HDF5: rewrite it (viscocrack analyze RUN_DIR for a run's results.h5)"
+                         ) from None
 
 
 def write_h5_groups(h5, groups: dict) -> None:

@@ -28,6 +28,7 @@
 #include "domain.h"
 #include "error.h"
 #include "force.h"
+#include "group.h"
 #include "neighbor.h"
 #include "update.h"
 
@@ -108,6 +109,22 @@ void FixKelvinBreakSeed::init()
 {
   bond = dynamic_cast<BondKelvinBreak *>(force->bond);
   if (!bond) error->all(FLERR, "Fix kelvin/break/seed requires bond style kelvin/break");
+
+  // a cut line outside the group's atoms crosses no bond: say so once, it is a typo
+  double lo_me = 1e300, hi_me = -1e300, lo, hi;
+  double **x = atom->x;
+  const int *mask = atom->mask;
+  for (int i = 0; i < atom->nlocal; i++)
+    if (mask[i] & groupbit) {
+      lo_me = std::min(lo_me, x[i][perp]);
+      hi_me = std::max(hi_me, x[i][perp]);
+    }
+  MPI_Allreduce(&lo_me, &lo, 1, MPI_DOUBLE, MPI_MIN, world);
+  MPI_Allreduce(&hi_me, &hi, 1, MPI_DOUBLE, MPI_MAX, world);
+  if (comm->me == 0 && !released && (line <= lo || line >= hi))
+    error->warning(FLERR, "Fix kelvin/break/seed: the cut line {} = {} lies outside the atoms "
+                          "of group {} ({} to {}): it crosses no bond and cuts nothing",
+                   perp ? "y" : "x", line, group->names[igroup], lo, hi);
 }
 
 double FixKelvinBreakSeed::now() const

@@ -17,7 +17,7 @@ from viscocrack.analysis.columns import DUMP_COLUMNS
 from viscocrack.analysis.energy import energy_budget
 from viscocrack.analysis.figures import (plot_cotterell_rice, plot_energy_budget, plot_heat_map,
                                          plot_stress_maps)
-from viscocrack.analysis.hdf5 import read_h5_group
+from viscocrack.analysis.hdf5 import open_h5, read_h5_group
 from viscocrack.analysis.heat import heat_h5_group, heat_map, heating_estimate
 from viscocrack.analysis.readers import read_events, read_thermo, universe
 from viscocrack.analysis.stress import StressField, frame_index
@@ -264,12 +264,10 @@ def run_stress(run_dir, *, compute: bool = True):
         The dump exists but cannot be analysed (e.g. truncated, too few frames;
         from :func:`analyze_fields`), or results.h5's /stress lacks the reported frame.
     """
-    import h5py
-
     out = pathlib.Path(run_dir)
     group, source = None, "results.h5"
     if (out / "results.h5").is_file():
-        with h5py.File(out / "results.h5", "r") as h5:
+        with open_h5(out / "results.h5") as h5:
             group = read_h5_group(h5, "stress")
     if group is None:
         if not compute or not (out / "dump.atoms.lammpstrj").is_file():

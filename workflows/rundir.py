@@ -29,7 +29,8 @@ from .deck import parse_thermo
 from .launch import lammps_environment, lmp_executable
 from .params import CrackParams
 
-__all__ = ["RunDirError", "RUN_MARKERS", "new_run_dir", "check_output_dir", "prepare_run_dir",
+__all__ = ["RunDirError", "RUN_MARKERS", "new_run_dir", "check_output_dir", "make_output_dir",
+           "prepare_run_dir",
            "read_params", "read_json", "run_logs", "first_step", "last_step", "restart_files",
            "restart_step", "latest_restart", "truncate_after", "start_segment", "end_segment",
            "run_totals"]
@@ -76,6 +77,16 @@ def check_output_dir(path: str | os.PathLike, what: str = "output folder") -> pa
     return path
 
 
+def make_output_dir(path: str | os.PathLike, what: str = "output folder") -> pathlib.Path:
+    """Make the folder ``path`` (and its parents) or raise RunDirError in one line."""
+    path = check_output_dir(path, what)
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise RunDirError(f"{what} {path} cannot be made: {exc.strerror}") from None
+    return path
+
+
 def holds_run(path: pathlib.Path) -> bool:
     return any((path / m).exists() for m in RUN_MARKERS)
 
@@ -96,11 +107,7 @@ def prepare_run_dir(path: str | os.PathLike | None, *, overwrite: bool = False) 
             (path / name).unlink(missing_ok=True)
         for p in path.glob("log.resume.*.lammps"):
             p.unlink()
-    try:
-        path.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise RunDirError(f"output folder {path} cannot be made: {exc.strerror}") from None
-    return path
+    return make_output_dir(path)
 
 
 def read_json(path: pathlib.Path, what: str) -> dict:

@@ -38,6 +38,7 @@ from viscocrack.analysis import stability, theory
 from viscocrack.analysis.checks import as_float, as_int, require
 from viscocrack.analysis.files import atomic_savefig, atomic_write, write_json
 
+from .rundir import make_output_dir
 from .sweep import read_table, run_sweep
 
 __all__ = ["SteadyParams", "run_steady", "steady_curves", "branch_features", "plot_steady"]
@@ -143,8 +144,7 @@ def sweep_text(params: SteadyParams, name: str = "steady") -> str:
 def run_steady(params: SteadyParams, output: str | os.PathLike, *, ranks_per_run: int = 1,
                progress: bool = True, mode: str = "auto", retry_failed: bool = False) -> dict:
     """Run (or resume) the forced cracks and write the curves; returns them."""
-    out = pathlib.Path(output)
-    out.mkdir(parents=True, exist_ok=True)
+    out = make_output_dir(output, "steady output folder")
     path = out / "steady.toml"
     text = sweep_text(params)
     if not path.is_file() or path.read_text() != text:

@@ -41,6 +41,7 @@ import pathlib
 from viscocrack.analysis import theory
 
 from ..deck import deck_path
+from ..rundir import make_output_dir
 from ..sweep import load_sweep, run_sweep
 from .data import (BRANCH_WINDOW, SEED_GROW_MARGIN, _jsonable, _read, branching_data,
                    collapse_data, seed_data, shape_data, velos_data)
@@ -70,8 +71,7 @@ def run_reproduction(output: str | os.PathLike, quick: bool = False, *, figures=
                      mode: str = "auto", sweeps_folder=None,
                      rerun_stale: bool = False) -> dict[str, pathlib.Path]:
     """Run (or resume) the sweeps of ``figures``; returns figure -> sweep output folder."""
-    out = pathlib.Path(output)
-    out.mkdir(parents=True, exist_ok=True)
+    out = make_output_dir(output, "reproduction output folder")
     folders = {}
     for fig in figures:
         path = sweep_file(fig, quick, sweeps_folder)

@@ -10,6 +10,7 @@ import pathlib
 import numpy as np
 
 from viscocrack.analysis import theory
+from viscocrack.analysis.hdf5 import open_h5
 from viscocrack.analysis.onset import branch_onset, minimum_seed, seed_growth
 from viscocrack.analysis.readers import read_events, read_positions, read_thermo
 from viscocrack.analysis.tips import crack_path
@@ -20,7 +21,6 @@ from ..sweep import read_table
 COLLAPSE_VMAX = 0.3  # fit eta0 v vs eps^2 W on the straight cracks with v < 0.3 c_R
 BRANCH_WINDOW = 10.0    # [a] advance before the first branch over which its tip velocity is fitted
 SEED_GROW_MARGIN = 20.0  # [a] advance beyond the end of the seed cut that counts as growth
-
 
 def fit_line(x, y) -> dict:
     """Least-squares y = slope x + intercept; also R^2 and the x-intercept x0."""
@@ -37,11 +37,9 @@ def fit_line(x, y) -> dict:
     return {"n": n, "slope": float(slope), "intercept": float(intercept), "r2": r2,
             "x0": float(-intercept / slope) if slope != 0 else math.nan}
 
-
 def griffith_intercept(u_th: float = 0.1, K: float = 1.0, a: float = 1.0) -> float:
     """(eps^2 W_phys)_0 = 2 K u_th^2 / (a (lambda + 2 mu)): where G = Gamma (0.0154)."""
     return 2.0 * K * u_th ** 2 / (a * (theory.lame_lambda(K) + 2.0 * theory.shear_modulus(K)))
-
 
 def classify(t: dict) -> np.ndarray:
     """Per row of a sweep table: "failed"/"pending"; "trapped" (the crack never ran
@@ -80,13 +78,11 @@ def classify(t: dict) -> np.ndarray:
             out[i] = "straight"
     return out
 
-
 def velocity_column(t: dict, vmax: float = 1.2) -> np.ndarray:
     """terminal_velocity_cR with values above ``vmax`` c_R (not a crack speed) as NaN."""
     v = np.asarray(t["terminal_velocity_cR"], float).copy()
     v[~(v <= vmax)] = np.nan
     return v
-
 
 def _read(folder) -> dict:
     t = read_table(folder)
@@ -94,7 +90,6 @@ def _read(folder) -> dict:
     t["v_cR"] = velocity_column(t)
     t["folder"] = np.array([str(pathlib.Path(folder) / d) for d in t["dir"]], dtype=object)
     return t
-
 
 def velos_data(t: dict) -> list[dict]:
     """One record per (W, eta0) curve: Delta, strain, v/c_R, kind, sorted by Delta, and
@@ -122,7 +117,6 @@ def velos_data(t: dict) -> list[dict]:
                                   if np.any(c["kind"] == "trapped") else math.nan)
         curves.append(c)
     return curves
-
 
 def collapse_data(tables: list[dict], vmax: float = COLLAPSE_VMAX) -> dict:
     """x = eps^2 W_phys, y = eta0 v / c_R for every running crack (not trapped) with
@@ -152,11 +146,8 @@ def collapse_data(tables: list[dict], vmax: float = COLLAPSE_VMAX) -> dict:
     return {"x": x, "y": y, "eta0": eta, "kind": kind, "used": use, "fit": fit,
             "fit_all_straight": fit_all}
 
-
 def shape_data(t: dict) -> list[dict]:
     """Broken bonds, tip velocity and side branches of every finished member."""
-
-    import h5py
 
     out = []
     for i in np.flatnonzero(t["status"] == "finished"):
@@ -178,13 +169,12 @@ def shape_data(t: dict) -> list[dict]:
         rec["vel_pos"] = rec["vel_v"] = np.zeros(0)
         h5 = d / "results.h5"
         if h5.is_file():
-            with h5py.File(h5, "r") as f:
+            with open_h5(h5) as f:
                 if "velocity/position" in f:
                     rec["vel_pos"] = f["velocity/position"][()]
                     rec["vel_v"] = f["velocity/velocity"][()] / float(t["c_R"][i])
         out.append(rec)
     return out
-
 
 def _member_events(folder):
     """Events, the strip's (xmin, xmax) and (ymin, ymax) of one member folder."""
@@ -193,7 +183,6 @@ def _member_events(folder):
     return (read_events(d / "events.txt"), (float(pos[:, 0].min()), float(pos[:, 0].max())),
             (float(pos[:, 1].min()), float(pos[:, 1].max())))
 
-
 def _cut_at_release(folder, y0: float) -> float:
     """Length of the seed cut [a] when the crack outran it (seed state 1, the default
     release rule), from the last thermo row; NaN if the cut was not released."""
@@ -201,7 +190,6 @@ def _cut_at_release(folder, y0: float) -> float:
     if not len(th.get("f_seed[2]", ())) or th["f_seed[2]"][-1] != 1:
         return math.nan
     return float(th["f_seed[1]"][-1]) - y0
-
 
 def branching_data(t: dict, window: float = BRANCH_WINDOW) -> list[dict]:
     """One record per (W, eta0) of a branching sweep: per run (sorted by Delta) its
@@ -258,7 +246,6 @@ def branching_data(t: dict, window: float = BRANCH_WINDOW) -> list[dict]:
             "grip_delta": next((r["delta"] for r in runs if r["grip_breaks"] > 0), math.nan)})
     return recs
 
-
 def seed_data(t: dict, grow_margin: float = SEED_GROW_MARGIN) -> list[dict]:
     """One record per (W, eta0, Delta) of a seed sweep: per seed length (sorted) the
     :func:`~viscocrack.analysis.onset.seed_growth` outcome, and the minimum length
@@ -289,14 +276,11 @@ def seed_data(t: dict, grow_margin: float = SEED_GROW_MARGIN) -> list[dict]:
                      "runs": runs, **m})
     return recs
 
-
 # Cotterell-Rice numbers per member (the reported frame's values of the /stress group)
 CR_KEYS = ("t_stress", "t_mean", "t_free", "k_fit", "cr_at_r_star", "n_fit", "t_stress_total",
            "cr_at_r_star_total", "ratio")
 
-
 CR_AHEAD = 10.0  # [a] depth and half width of the box ahead of the tip (positive_fraction_ahead)
-
 
 def _positive_fraction_ahead(R, f: int, size: float = CR_AHEAD) -> float:
     """Fraction of the tip-grid bins with sigma_yy - sigma_xx > 0 (elastic) among the
@@ -307,7 +291,6 @@ def _positive_fraction_ahead(R, f: int, size: float = CR_AHEAD) -> float:
     box = R.tip_cr_elastic[f][np.ix_((yc > 0) & (yc <= size), np.abs(xc) <= size)]
     box = box[np.isfinite(box)]
     return float(np.mean(box > 0)) if box.size else math.nan
-
 
 def cotterell_rice_data(t: dict, *, compute: bool = True) -> tuple[list[dict], list[dict]]:
     """The Cotterell-Rice sign maps of a sweep's finished members (Fig. f:ruido e-h).
@@ -360,7 +343,6 @@ def cotterell_rice_data(t: dict, *, compute: bool = True) -> tuple[list[dict], l
                      "results": R, "events": read_events(d / "events.txt")})
     recs.sort(key=lambda r: r["noise_xi"])
     return recs, without
-
 
 def _jsonable(o):
     if isinstance(o, dict):

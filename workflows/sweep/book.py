@@ -12,6 +12,7 @@ import threading
 
 from viscocrack.analysis.files import atomic_write
 
+from ..rundir import RunDirError, make_output_dir
 from .common import FAILED, FINISHED, PENDING, SweepError
 from .progress import SweepProgress, headline
 from .spec import Member, Sweep, deck_fingerprint
@@ -39,7 +40,10 @@ class Book:
     # -- start: lock the folder, clear what a killed run left, read what is done --
     def open(self) -> None:
         out = self.out
-        out.mkdir(parents=True, exist_ok=True)
+        try:
+            make_output_dir(out, "sweep output folder")
+        except RunDirError as exc:
+            raise SweepError(str(exc)) from None
         self._lock()
         work = out / ".work"
         if work.exists():

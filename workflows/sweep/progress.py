@@ -79,8 +79,13 @@ class SweepProgress:
                 self.last = now
 
     def note(self, text: str) -> None:
+        """A message the user must see (a damaged file, stale members): printed even
+        without the progress line."""
         with self.lock:
-            self._emit(text)
+            if self.enabled:
+                self._emit(text)
+            else:
+                print(text, file=self.stream, flush=True)
 
     def start(self, mid: str) -> None:
         with self.lock:

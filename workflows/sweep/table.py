@@ -12,6 +12,7 @@ import time
 import typing
 
 from viscocrack.analysis.files import atomic_write
+from viscocrack.analysis.hdf5 import open_h5
 
 from .common import (DERIVED_COLUMNS, FAILED, FINISHED, MEMBER_COLUMNS, PENDING, SCHEMA,
                      SUMMARY_COLUMNS)
@@ -160,7 +161,7 @@ def read_table(path: str | os.PathLike) -> dict:
     path = pathlib.Path(path)
     if path.is_dir():
         path = path / "table.h5"
-    with h5py.File(path, "r") as h5:
+    with open_h5(path, "sweep table") as h5:
         g = h5["members"]
         out = {}
         for name in json.loads(g.attrs["columns"]):
