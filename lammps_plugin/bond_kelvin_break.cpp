@@ -7,6 +7,7 @@
 ------------------------------------------------------------------------- */
 
 #include "bond_kelvin_break.h"
+#include "viscocrack_compat.h"
 
 #include "fix_kelvin_break_accounts.h"
 #include "kelvin_break_listener.h"
@@ -39,10 +40,15 @@ BondKelvinBreak::BondKelvinBreak(LAMMPS *_lmp) :
 {
   // broken bonds get type 0; the partial topology builder then skips them,
   // so atoms of a broken bond may fly apart without "Bond atoms missing"
+  // (LAMMPS before 4 May 2022: the books switch the builder, viscocrack_compat.h)
+#if VISCOCRACK_HAVE_BOND_PARTIAL
   partial_flag = 1;
+#endif
   reinitflag = 0;
+#if VISCOCRACK_HAVE_BOND_SVECTOR
   single_extra = 2;
   svector = new double[single_extra];
+#endif
 }
 
 /* ---------------------------------------------------------------------- */
@@ -50,7 +56,9 @@ BondKelvinBreak::BondKelvinBreak(LAMMPS *_lmp) :
 BondKelvinBreak::~BondKelvinBreak()
 {
   if (copymode) return;
+#if VISCOCRACK_HAVE_BOND_SVECTOR
   delete[] svector;
+#endif
   memory->destroy(vdamp);
   if (allocated) {
     memory->destroy(setflag);
@@ -465,7 +473,7 @@ void BondKelvinBreak::init_style()
                "add 'comm_modify vel yes' before the run");
 
   // the bond owns its books: made here, or kept from a restart (the same id)
-  auto fix = modify->get_fix_by_id(accounts_id);
+  auto fix = vccompat::get_fix_by_id(modify, accounts_id);
   if (fix && strcmp(fix->style, "KELVIN/BREAK/ACCOUNTS") != 0)
     error->all(FLERR, "Bond style kelvin/break: fix ID {} is reserved for its energy books", accounts_id);
   if (!fix) fix = modify->add_fix(fmt::format("{} all KELVIN/BREAK/ACCOUNTS", accounts_id));
@@ -476,13 +484,13 @@ void BondKelvinBreak::init_style()
   // order of the input script
   listeners.clear();
   listeners.push_back(accounts);
-  for (auto f : modify->get_fix_list()) {
+  for (auto f : vccompat::get_fix_list(modify)) {
     auto l = dynamic_cast<KelvinBreakListener *>(f);
     if (l && f != accounts) listeners.push_back(l);
   }
-  if (modify->get_fix_by_style("^kelvin/break/events$").size() > 1)
+  if (vccompat::get_fix_by_style(modify, "^kelvin/break/events$").size() > 1)
     error->all(FLERR, "Bond style kelvin/break: at most one fix kelvin/break/events is allowed");
-  if (modify->get_fix_by_style("^kelvin/break/seed$").size() > 1)
+  if (vccompat::get_fix_by_style(modify, "^kelvin/break/seed$").size() > 1)
     error->all(FLERR, "Bond style kelvin/break: at most one fix kelvin/break/seed is allowed");
 }
 
@@ -549,18 +557,23 @@ void BondKelvinBreak::write_data(FILE *fp)
 /* ----------------------------------------------------------------------
    spring part only: single() gets no velocities (bond_write passes atom
    types, not atom indices), so the dashpot force is not included.
-   svector: r0 and the stretch as a fraction of the threshold.
+   svector: r0 and the stretch as a fraction of the threshold (LAMMPS from
+   3 Nov 2022: the extras of compute bond/local).
 ------------------------------------------------------------------------- */
 
 double BondKelvinBreak::single(int type, double rsq, int /*i*/, int /*j*/, double &fforce)
 {
   fforce = 0.0;
+#if VISCOCRACK_HAVE_BOND_SVECTOR
   svector[0] = svector[1] = 0.0;
+#endif
   if (type <= 0) return 0.0;
   const double r = sqrt(rsq);
   const double dr = r - r0[type];
+#if VISCOCRACK_HAVE_BOND_SVECTOR
   svector[0] = r0[type];
   svector[1] = (uth[type] > 0.0 && std::isfinite(uth[type])) ? dr / uth[type] : 0.0;
+#endif
   if (r > 0.0) fforce = -k[type] * dr / r;
   return 0.5 * k[type] * dr * dr;
 }

@@ -7,6 +7,7 @@
 ------------------------------------------------------------------------- */
 
 #include "compute_kelvin_break.h"
+#include "viscocrack_compat.h"
 
 #include "bond_kelvin_break.h"
 #include "fix_kelvin_break_accounts.h"
@@ -33,7 +34,7 @@ static BondKelvinBreak *find_bond(LAMMPS *lmp, Error *error, const char *style)
 static FixKelvinBreakAccounts *find_accounts(Modify *modify, Error *error, const char *style)
 {
   auto fix = dynamic_cast<FixKelvinBreakAccounts *>(
-      modify->get_fix_by_id(BondKelvinBreak::accounts_id));
+      vccompat::get_fix_by_id(modify, BondKelvinBreak::accounts_id));
   if (!fix)
     error->all(FLERR, "Compute {}: the energy books of bond style kelvin/break do not exist yet", style);
   return fix;
@@ -119,7 +120,7 @@ void ComputeKelvinBreakAtom::compute_peratom()
     out[i][4] = s * w[i][1];
     out[i][5] = s * w[i][3];
   }
-  if (force->newton_bond) comm->reverse_comm(this);
+  if (force->newton_bond) vccompat::reverse_comm(comm, this);
 
   auto books = find_accounts(modify, error, "kelvin/break/atom");
   books->collect_ghosts();

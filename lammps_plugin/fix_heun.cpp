@@ -16,6 +16,7 @@
 ------------------------------------------------------------------------- */
 
 #include "fix_heun.h"
+#include "viscocrack_compat.h"
 
 #include "kelvin_scheme.h"
 
@@ -71,19 +72,19 @@ void FixViscocrackHeun::init()
   if (utils::strmatch(update->integrate_style, "^respa"))
     error->all(FLERR, "Fix heun does not support run_style respa");
   if (force->kspace) error->all(FLERR, "Fix heun does not support kspace styles");
-  if (modify->get_fix_by_style("^heun$").size() > 1)
+  if (vccompat::get_fix_by_style(modify, "^heun$").size() > 1)
     error->all(FLERR, "Fix heun: only one fix heun is allowed (its second force evaluation "
                       "is for all atoms)");
   // Heun needs every force at both evaluations of a step: no other integrator may move
   // atoms between them
-  for (auto &f : modify->get_fix_list())
+  for (auto &f : vccompat::get_fix_list(modify))
     if (f != this && f->time_integrate)
       error->all(FLERR, "Fix heun: fix {} ({}) also integrates atoms; fix heun must be the "
                         "only integrator (leave atoms held still out of its group instead)",
                  f->id, f->style);
   // forces added by fixes in post_force are applied at the second evaluation too
   force_fixes.clear();
-  for (auto &f : modify->get_fix_list())
+  for (auto &f : vccompat::get_fix_list(modify))
     if (f != this && (modify->fmask[modify->find_fix(f->id)] & POST_FORCE) &&
         strcmp(f->style, "KELVIN/BREAK/ACCOUNTS") != 0)
       force_fixes.push_back(f);

@@ -3,6 +3,7 @@
 ------------------------------------------------------------------------- */
 
 #include "fix_kelvin_break_accounts.h"
+#include "viscocrack_compat.h"
 
 #include "fix_heun.h"
 #include "kelvin_scheme.h"
@@ -32,7 +33,8 @@ static constexpr int NREVERSE = 4;
 FixKelvinBreakAccounts::FixKelvinBreakAccounts(LAMMPS *_lmp, int narg, char **arg) :
     Fix(_lmp, narg, arg), heat(nullptr), heat_last(nullptr), broken(nullptr), heun(nullptr),
     pending_weight(0.0), retired{0.0, 0.0, 0.0}, dvkick(nullptr), vtmp(nullptr), vsave(nullptr), nmax_tmp(0),
-    kick_step(-1), swapped(0), capture(0), continuation(0), ghosts_dirty(0)
+    kick_step(-1), swapped(0), capture(0), continuation(0), ghosts_dirty(0), broke_here(0),
+    partial_topology(0)
 {
   if (narg != 3) error->all(FLERR, "Fix KELVIN/BREAK/ACCOUNTS takes no arguments");
   restart_global = 1;
@@ -64,8 +66,12 @@ FixKelvinBreakAccounts::~FixKelvinBreakAccounts()
 
 int FixKelvinBreakAccounts::setmask()
 {
-  return PRE_EXCHANGE | POST_NEIGHBOR | PRE_FORCE | POST_FORCE | END_OF_STEP |
+  int mask = PRE_EXCHANGE | POST_NEIGHBOR | PRE_FORCE | POST_FORCE | END_OF_STEP |
       MIN_PRE_EXCHANGE | MIN_PRE_NEIGHBOR | MIN_POST_FORCE;
+#if !VISCOCRACK_HAVE_BOND_PARTIAL
+  mask |= PRE_NEIGHBOR;    // switch to the partial bond topology after the first break
+#endif
+  return mask;
 }
 
 void FixKelvinBreakAccounts::init()
@@ -73,8 +79,10 @@ void FixKelvinBreakAccounts::init()
   if (utils::strmatch(update->integrate_style, "^respa"))
     error->all(FLERR, "Bond style kelvin/break does not support run_style respa");
   heun = nullptr;
-  for (auto f : modify->get_fix_list())
+  for (auto f : vccompat::get_fix_list(modify))
     if (auto h = dynamic_cast<FixViscocrackHeun *>(f)) heun = h;
+  // LAMMPS picks the topology builder at init (partial if a broken bond exists)
+  broke_here = partial_topology = 0;
 }
 
 int FixKelvinBreakAccounts::stage() const
@@ -98,6 +106,7 @@ void FixKelvinBreakAccounts::bond_broken(const KelvinBreakRecord &b)
     }
   }
   ghosts_dirty = 1;
+  broke_here = 1;
 }
 
 /* ----------------------------------------------------------------------
@@ -137,7 +146,7 @@ void FixKelvinBreakAccounts::clear_ghosts()
 void FixKelvinBreakAccounts::collect_ghosts()
 {
   if (!ghosts_dirty) return;
-  if (force->newton_bond) comm->reverse_comm(this);
+  if (force->newton_bond) vccompat::reverse_comm(comm, this);
   clear_ghosts();
   ghosts_dirty = 0;
 }
@@ -155,7 +164,34 @@ void FixKelvinBreakAccounts::setup_post_neighbor() { clear_ghosts(); }
 void FixKelvinBreakAccounts::post_neighbor() { clear_ghosts(); }
 // the minimizer calls no post_neighbor hooks
 void FixKelvinBreakAccounts::setup_pre_neighbor() { clear_ghosts(); }
-void FixKelvinBreakAccounts::min_pre_neighbor() { clear_ghosts(); }
+void FixKelvinBreakAccounts::pre_neighbor() { switch_topology(); }
+void FixKelvinBreakAccounts::min_pre_neighbor()
+{
+  clear_ghosts();
+  switch_topology();
+}
+
+/* ----------------------------------------------------------------------
+   LAMMPS before 4 May 2022 (no Bond::partial_flag): once a bond has broken
+   anywhere, the next neighbor build uses the topology builder that skips
+   broken bonds, so their atoms may fly apart (collective: every rank calls
+   its pre_neighbor)
+------------------------------------------------------------------------- */
+
+void FixKelvinBreakAccounts::switch_topology()
+{
+#if !VISCOCRACK_HAVE_BOND_PARTIAL
+  if (partial_topology) return;
+  int any = 0;
+  MPI_Allreduce(&broke_here, &any, 1, MPI_INT, MPI_MAX, world);
+  if (!any) return;
+  vccompat::use_partial_bond_topology(lmp);
+  partial_topology = 1;
+  if (comm->me == 0)
+    utils::logmesg(lmp, "bond style kelvin/break: bonds broke; the bond topology now skips "
+                        "broken bonds (LAMMPS before 4 May 2022 has no Bond::partial_flag)\n");
+#endif
+}
 
 /* ---------------------------------------------------------------------- */
 
@@ -207,7 +243,7 @@ void FixKelvinBreakAccounts::setup_pre_force(int)
     for (int c = 0; c < 3; c++) vsave[i][c] = v[i][c];
   for (int i = 0; i < nlocal; i++)
     for (int c = 0; c < 3; c++) v[i][c] -= dvkick[i][c];
-  comm->forward_comm(this);
+  vccompat::forward_comm(comm, this);
   swapped = 1;
 }
 

@@ -33,6 +33,7 @@ class FixKelvinBreakAccounts : public Fix, public KelvinBreakListener {
   void setup_post_neighbor() override;
   void post_neighbor() override;
   void setup_pre_neighbor() override;
+  void pre_neighbor() override;    // LAMMPS before 4 May 2022 only (viscocrack_compat.h)
   void min_pre_neighbor() override;
   void setup_pre_force(int) override;
   void pre_force(int) override;
@@ -101,6 +102,9 @@ class FixKelvinBreakAccounts : public Fix, public KelvinBreakListener {
   bigint kick_step;    // step at which dvkick is valid, -1 if none
   int swapped, capture, continuation;
   int ghosts_dirty;    // ghost rows may hold values not yet summed into their owners
+  int broke_here;      // a bond broke on this rank since init (LAMMPS before 4 May 2022)
+  int partial_topology;    // ... and the partial bond topology builder was switched on
+  void switch_topology();
   void clear_ghosts();
   void clear_last();    // heat_last = 0 on local and ghost atoms
   void grow_tmp();

@@ -5,6 +5,7 @@
 ------------------------------------------------------------------------- */
 
 #include "fix_kelvin_break_events.h"
+#include "viscocrack_compat.h"
 
 #include "atom.h"
 #include "comm.h"
@@ -37,7 +38,7 @@ FixKelvinBreakEvents::FixKelvinBreakEvents(LAMMPS *_lmp, int narg, char **arg) :
   while (iarg < narg) {
     if (strcmp(arg[iarg], "append") == 0) {
       if (iarg + 1 >= narg) error->all(FLERR, "Fix kelvin/break/events: append needs yes or no");
-      append = utils::logical(FLERR, arg[iarg + 1], false, lmp);
+      append = vccompat::logical(FLERR, arg[iarg + 1], false, lmp);
       iarg += 2;
     } else {
       error->all(FLERR, "Fix kelvin/break/events: unknown keyword {}; allowed: append", arg[iarg]);

@@ -15,6 +15,7 @@
 ------------------------------------------------------------------------- */
 
 #include "fix_kelvin_break_window.h"
+#include "viscocrack_compat.h"
 
 #include "bond_kelvin_break.h"
 #include "fix_heun.h"
@@ -116,14 +117,14 @@ void FixKelvinBreakWindow::init()
     error->all(FLERR, "Fix kelvin/break/window: variable {} is not equal-style", tipvar);
   if (!dynamic_cast<BondKelvinBreak *>(force->bond))
     error->all(FLERR, "Fix kelvin/break/window requires bond style kelvin/break");
-  books = dynamic_cast<FixKelvinBreakAccounts *>(modify->get_fix_by_id(BondKelvinBreak::accounts_id));
+  books = dynamic_cast<FixKelvinBreakAccounts *>(vccompat::get_fix_by_id(modify, BondKelvinBreak::accounts_id));
   if (!books) error->all(FLERR, "Fix kelvin/break/window: the bond style has no energy books yet");
   if (atom->map_style == Atom::MAP_NONE)
     error->all(FLERR, "Fix kelvin/break/window needs an atom map: add 'atom_modify map array'");
   if (domain->dimension != 2) error->all(FLERR, "Fix kelvin/break/window is for 2d strips");
   if (domain->yperiodic)
     error->all(FLERR, "Fix kelvin/break/window: the strip must not be periodic along y");
-  for (auto f : modify->get_fix_list())
+  for (auto f : vccompat::get_fix_list(modify))
     if (dynamic_cast<FixViscocrackHeun *>(f))
       error->all(FLERR, "Fix kelvin/break/window works with velocity-Verlet integrators (fix "
                         "nve, nve/2d), not fix heun");

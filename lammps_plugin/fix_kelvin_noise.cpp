@@ -19,6 +19,7 @@
 ------------------------------------------------------------------------- */
 
 #include "fix_kelvin_noise.h"
+#include "viscocrack_compat.h"
 
 #include "fix_heun.h"
 #include "kelvin_scheme.h"
@@ -113,7 +114,7 @@ void FixKelvinNoise::init()
   const double var = xi * temperature / (white ? update->dt : 1.0);
   sigma = sqrt(var / d);
   heun = nullptr;
-  for (auto f : modify->get_fix_list())
+  for (auto f : vccompat::get_fix_list(modify))
     if (auto h = dynamic_cast<FixViscocrackHeun *>(f)) heun = h;
 }
 

@@ -34,6 +34,17 @@
 
 using namespace LAMMPS_NS;
 
+// the LAMMPS this file was compiled for, readable in the file without loading it
+// (viscocrack.workflows.launch.plugin_build_version: `viscocrack info`, and the check
+// before a run with VISCOCRACK_LMP and VISCOCRACK_PLUGIN)
+#define VISCOCRACK_STR2(x) #x
+#define VISCOCRACK_STR(x) VISCOCRACK_STR2(x)
+extern "C" {
+extern const char viscocrack_plugin_build[];
+const char viscocrack_plugin_build[] =
+    "viscocrack-plugin-build: lammps " VISCOCRACK_STR(VISCOCRACK_LAMMPS_VERSION_INT) " (" VISCOCRACK_LAMMPS_VERSION_STR ")";
+}
+
 static void *bond_kelvin_break_creator(void *lmp)
 {
   return (void *) new BondKelvinBreak((LAMMPS *) lmp);
