@@ -1,13 +1,15 @@
 # viscocrack: builds lammps_plugin/ into one LAMMPS plugin, viscocrackplugin.so.
 #
-# LAMMPS headers come from one of two places:
+# LAMMPS headers come from one of two places (lammps_plugin/cmake/):
 #   (a) default: the PyPI `lammps` wheel of the Python interpreter that runs the
-#       build (pip install . does this).  The wheel's own CMake config points one
-#       level too high and it ships no lammpsplugin.h, so we locate its headers
-#       ourselves; MPI headers come from the PyPI `mpich` package it was built with.
+#       build (pip install . does this): LammpsWheel.cmake.
 #   (b) -DLAMMPS_SOURCE_DIR=/path/to/lammps/src: a LAMMPS source tree, for a LAMMPS
-#       built by hand (cluster).  MPI is found with FindMPI (-DBUILD_MPI=OFF uses the
-#       STUBS headers) and -DLAMMPS_SIZES=smallbig|bigbig must match that build.
+#       built by hand or a cluster's module (docs/cluster.md): LammpsSourceTree.cmake.
+#       MPI is found with FindMPI (-DBUILD_MPI=OFF uses the STUBS headers) and
+#       -DLAMMPS_SIZES=smallbig|bigbig must match that build.
+# The same sources build against LAMMPS 29 Sep 2021 ... 22 Jul 2025; the differences of
+# the C++ API are in lammps_plugin/viscocrack_compat.h.  To compile the styles into
+# LAMMPS instead (no PLUGIN package), see lammps_plugin/package/.
 cmake_minimum_required(VERSION 3.16)
 project(viscocrack LANGUAGES CXX)
 
@@ -23,7 +25,7 @@ set(LAMMPS_SOURCE_DIR "" CACHE PATH "LAMMPS src/ folder to build against (defaul
 set(LAMMPS_SIZES "smallbig" CACHE STRING "LAMMPS integer sizes of the target build: smallbig or bigbig")
 set_property(CACHE LAMMPS_SIZES PROPERTY STRINGS smallbig bigbig)
 
-set(_months Jan Feb Mar Apr May Jun Jul Aug Sep Oct Nov Dec)
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/lammps_plugin/cmake")
 
 add_library(viscocrackplugin MODULE
   lammps_plugin/viscocrack_plugin.cpp
@@ -50,70 +52,14 @@ if(APPLE)
 endif()
 
 if(LAMMPS_SOURCE_DIR)
-  # ---- (b) a LAMMPS source tree ------------------------------------------------
-  if(NOT EXISTS "${LAMMPS_SOURCE_DIR}/lammps.h" OR NOT EXISTS "${LAMMPS_SOURCE_DIR}/version.h")
-    message(FATAL_ERROR "LAMMPS_SOURCE_DIR=${LAMMPS_SOURCE_DIR} is not a LAMMPS src/ folder "
-                        "(no lammps.h or version.h there)")
-  endif()
-  file(STRINGS "${LAMMPS_SOURCE_DIR}/version.h" _vline REGEX "LAMMPS_VERSION ")
-  string(REGEX MATCH "\"([0-9]+) ([A-Za-z]+) ([0-9]+)\"" _m "${_vline}")
-  set(_day ${CMAKE_MATCH_1})
-  set(_mon ${CMAKE_MATCH_2})
-  set(_year ${CMAKE_MATCH_3})
-  list(FIND _months "${_mon}" _imon)
-  math(EXPR _imon "${_imon} + 1")
-  set(LAMMPS_VERSION_STR "${_day} ${_mon} ${_year}")
-  target_include_directories(viscocrackplugin PRIVATE "${LAMMPS_SOURCE_DIR}")
-  find_package(MPI COMPONENTS CXX QUIET)
-  option(BUILD_MPI "Build against MPI (must match the LAMMPS build)" ${MPI_FOUND})
-  if(BUILD_MPI)
-    find_package(MPI REQUIRED COMPONENTS CXX)
-    # headers only: the LAMMPS executable already links MPI
-    target_include_directories(viscocrackplugin PRIVATE ${MPI_CXX_INCLUDE_DIRS})
-    target_compile_definitions(viscocrackplugin PRIVATE MPICH_SKIP_MPICXX OMPI_SKIP_MPICXX)
-  else()
-    target_include_directories(viscocrackplugin PRIVATE "${LAMMPS_SOURCE_DIR}/STUBS")
-  endif()
+  include(LammpsSourceTree)
+  viscocrack_use_lammps_source(viscocrackplugin "${LAMMPS_SOURCE_DIR}")
   set(LAMMPS_WHEEL_VERSION "")
 else()
-  # ---- (a) the PyPI wheel --------------------------------------------------------
-  find_package(Python COMPONENTS Interpreter REQUIRED)
-  execute_process(
-    COMMAND "${Python_EXECUTABLE}" "${CMAKE_CURRENT_SOURCE_DIR}/lammps_plugin/find_wheel.py"
-    OUTPUT_VARIABLE _found RESULT_VARIABLE _rc ERROR_VARIABLE _err
-    OUTPUT_STRIP_TRAILING_WHITESPACE)
-  if(NOT _rc EQUAL 0)
-    message(FATAL_ERROR "Could not find the PyPI lammps wheel and mpich headers with "
-                        "${Python_EXECUTABLE}:\n${_err}\nInstall them (pip install lammps mpich) "
-                        "or pass -DLAMMPS_SOURCE_DIR=<lammps>/src.")
-  endif()
-  string(REPLACE "\n" ";" _found "${_found}")
-  list(GET _found 0 _lmp_inc)
-  list(GET _found 1 LAMMPS_WHEEL_VERSION)
-  list(GET _found 2 _mpi_inc)
-  string(REPLACE "." ";" _v "${LAMMPS_WHEEL_VERSION}")
-  list(GET _v 0 _year)
-  list(GET _v 1 _imon)
-  list(GET _v 2 _day)
-  math(EXPR _i "${_imon} - 1")
-  list(GET _months ${_i} _mon)
-  set(LAMMPS_VERSION_STR "${_day} ${_mon} ${_year}")
-  target_include_directories(viscocrackplugin PRIVATE "${_lmp_inc}" "${_mpi_inc}")
-  target_compile_definitions(viscocrackplugin PRIVATE MPICH_SKIP_MPICXX)
-  message(STATUS "viscocrack: LAMMPS wheel ${LAMMPS_WHEEL_VERSION}, headers ${_lmp_inc}, MPI ${_mpi_inc}")
+  include(LammpsWheel)
+  viscocrack_use_lammps_wheel(viscocrackplugin)
 endif()
 
-if(_day LESS 10)
-  set(_dd "0${_day}")
-else()
-  set(_dd "${_day}")
-endif()
-if(_imon LESS 10)
-  set(_mm "0${_imon}")
-else()
-  set(_mm "${_imon}")
-endif()
-set(LAMMPS_VERSION_INT "${_year}${_mm}${_dd}")
 message(STATUS "viscocrack: building for LAMMPS ${LAMMPS_VERSION_STR} (${LAMMPS_VERSION_INT}), sizes ${LAMMPS_SIZES}")
 target_compile_definitions(viscocrackplugin PRIVATE
   VISCOCRACK_LAMMPS_VERSION_INT=${LAMMPS_VERSION_INT}
