@@ -17,6 +17,7 @@
 #include "output.h"
 #include "update.h"
 
+#include <cmath>
 #include <cstring>
 
 using namespace LAMMPS_NS;
@@ -29,6 +30,8 @@ using namespace FixConst;
 static constexpr int NPACK = 7;
 // values per ghost summed into its owner: heat, heat_last, broken[2]
 static constexpr int NREVERSE = 4;
+// first value of the global restart data since the format that keeps the time
+static constexpr double RESTART_FORMAT2 = -1000002.0;
 
 FixKelvinBreakAccounts::FixKelvinBreakAccounts(LAMMPS *_lmp, int narg, char **arg) :
     Fix(_lmp, narg, arg), heat(nullptr), heat_last(nullptr), broken(nullptr), heun(nullptr),
@@ -332,19 +335,38 @@ void FixKelvinBreakAccounts::write_restart(FILE *fp)
   double gone[NPUBLIC];
   MPI_Allreduce(retired, gone, NPUBLIC, MPI_DOUBLE, MPI_SUM, world);
   if (comm->me != 0) return;
-  double list[2 + NPUBLIC] = {(double) kick_step, pending_weight, gone[0], gone[1], gone[2]};
+  // format 2 (a tag first; format 1, without it, starts with kick_step >= -1): the
+  // simulation time and step too, which LAMMPS 2021 does not keep in restart files
+  const double now = update->atime + (update->ntimestep - update->atimestep) * update->dt;
+  double list[5 + NPUBLIC] = {RESTART_FORMAT2, (double) kick_step, pending_weight,
+                              gone[0], gone[1], gone[2], now, (double) update->ntimestep};
   int size = sizeof(list);
   fwrite(&size, sizeof(int), 1, fp);
-  fwrite(list, sizeof(double), 2 + NPUBLIC, fp);
+  fwrite(list, sizeof(double), 5 + NPUBLIC, fp);
 }
 
 void FixKelvinBreakAccounts::restart(char *buf)
 {
   auto list = (double *) buf;
+  const int v2 = list[0] == RESTART_FORMAT2;
+  if (v2) list++;
   kick_step = (bigint) list[0];
   pending_weight = list[1];
   // the books of atoms gone: proc 0 holds them from now on
   for (int c = 0; c < NPUBLIC; c++) retired[c] = (comm->me == 0) ? list[2 + c] : 0.0;
+  if (!v2) return;
+  // LAMMPS before 2022 restarts the clock at 0 (thermo time, event times): set it to the
+  // time the file was written at, if this is that step and LAMMPS has not done so itself
+  const double saved = list[2 + NPUBLIC];
+  const auto step = (bigint) list[3 + NPUBLIC];
+  const double now = update->atime + (update->ntimestep - update->atimestep) * update->dt;
+  if (update->ntimestep == step && std::fabs(now - saved) > 1e-12 * std::fabs(saved)) {
+    update->atime = saved;
+    update->atimestep = step;
+    if (comm->me == 0)
+      utils::logmesg(lmp, "fix KELVIN/BREAK/ACCOUNTS: simulation time {} at step {} restored "
+                          "from the restart file\n", saved, step);
+  }
 }
 
 /* ---------------------------------------------------------------------- */
