@@ -45,9 +45,11 @@ const char viscocrack_plugin_build[] =
     "viscocrack-plugin-build: lammps " VISCOCRACK_STR(VISCOCRACK_LAMMPS_VERSION_INT) " (" VISCOCRACK_LAMMPS_VERSION_STR ")";
 }
 
-static void *bond_kelvin_break_creator(void *lmp)
+// package/install_package.sh reads the style, name and class of every registration below
+// to write the style headers of the compiled-in package: keep one creator<Class> each
+template <class T> static void *bond_creator(void *lmp)
 {
-  return (void *) new BondKelvinBreak((LAMMPS *) lmp);
+  return (void *) new T((LAMMPS *) lmp);
 }
 
 template <class T> static void *fix_creator(void *lmp, int narg, char **arg)
@@ -82,7 +84,7 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   p.style = "bond";
   p.name = "kelvin/break";
   p.info = "viscocrack bond style kelvin/break (spring + dashpot, irreversible breaking)";
-  p.creator.v1 = (lammpsplugin_factory1 *) &bond_kelvin_break_creator;
+  p.creator.v1 = (lammpsplugin_factory1 *) &bond_creator<BondKelvinBreak>;
   reg(&p, lmp);
 
   p.style = "fix";
@@ -105,6 +107,7 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   p.info = "viscocrack moving window: a conveyor of strip rows around the crack tip";
   p.creator.v2 = (lammpsplugin_factory2 *) &fix_creator<FixKelvinBreakWindow>;
   reg(&p, lmp);
+
   p.name = "heun";
   p.info = "viscocrack Heun (explicit trapezoid) integrator";
   p.creator.v2 = (lammpsplugin_factory2 *) &fix_creator<FixViscocrackHeun>;
