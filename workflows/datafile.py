@@ -15,7 +15,7 @@ from viscocrack.analysis.files import atomic_write
 from .lattice import ATOM_TYPES, N_ATOM_TYPES, Strip
 from .periodic import PeriodicLattice
 
-__all__ = ["write_data", "write_periodic_data"]
+__all__ = ["data_bond_types", "write_data", "write_periodic_data"]
 
 
 def _write(path, text: str) -> Path:
@@ -65,6 +65,13 @@ def _data_text(strip, n_bond_types, comment):
     return "\n".join(out)
 
 
+def data_bond_types(strip) -> int:
+    """The bond types :func:`write_data` declares for ``strip`` by default: its largest
+    type, and 2 for a strip with a seed bond type."""
+    return max(1, int(strip.bond_types.max()) if strip.n_bonds else 1,
+               2 if strip.params.seed_bond_type else 1)
+
+
 def write_data(
     strip: Strip,
     path: str | os.PathLike,
@@ -101,8 +108,7 @@ def write_data(
     pathlib.Path
         ``path``.
     """
-    top = max(1, int(strip.bond_types.max()) if strip.n_bonds else 1,
-              2 if strip.params.seed_bond_type else 1)
+    top = data_bond_types(strip)
     if bond_types is None:
         bond_types = top
     if isinstance(bond_types, bool) or bond_types not in (1, 2, 3):

@@ -22,6 +22,8 @@ import re
 
 from viscocrack.analysis.columns import THERMO_COLUMNS
 
+from .datafile import data_bond_types
+
 __all__ = ["CRACK_DECK", "DECK_ONLY", "TIP_BAND", "deck_path", "crack_geometry", "crack_deck_args",
            "parse_thermo", "deck_defaults"]
 
@@ -43,6 +45,9 @@ DECK_ONLY = {
     "tip_band": "the grip margin of that band (default TIP_BAND)",
     "blowup_tol": "energy drift, relative to the stored energy, that stops the run",
     "window_every": "steps between two looks of the moving window at the tip",
+    "plugin": "a plugin file the deck loads itself (a LAMMPS that does not autoload it)",
+    "nprocs": "MPI ranks (0: extract_setting(), which LAMMPS before 2023 lacks)",
+    "nbondtypes": "bond types of the data file (0: extract_setting())",
 }
 
 
@@ -73,9 +78,12 @@ def crack_geometry(strip, params) -> dict[str, float]:
 
 def crack_deck_args(params, strip, *, data: str = "strip.data",
                     restart: str | None = None) -> list[str]:
-    """``-var NAME VALUE`` arguments of one crack run (plus ``restart`` to resume)."""
+    """``-var NAME VALUE`` arguments of one crack run (plus ``restart`` to resume); the
+    run adds ``nprocs``.  ``nbondtypes`` is given, not asked of LAMMPS, so that the deck
+    runs on LAMMPS without extract_setting() too."""
     values = {"data": data, **params.deck_vars(),
-              **{k: repr(v) for k, v in crack_geometry(strip, params).items()}}
+              **{k: repr(v) for k, v in crack_geometry(strip, params).items()},
+              "nbondtypes": str(data_bond_types(strip))}
     if restart is not None:
         values.update(resume="1", restart=restart)
     out = []
