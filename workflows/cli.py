@@ -11,7 +11,9 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import os
 import pathlib
+import shlex
 import sys
 import time
 import typing
@@ -282,20 +284,73 @@ def _demo_main(args) -> int:
 
 
 def _info_main(args) -> int:
+    """Which LAMMPS, MPI and plugin the runs use; 1 if they do not fit together."""
     import viscocrack
 
     print(f"viscocrack {viscocrack.__version__}")
-    print(f"lammps wheel {launch.check_lammps_version()} (plugin built for "
-          f"{viscocrack.LAMMPS_BUILD_VERSION})")
-    print(f"plugin {launch.plugin_path()}")
+    site = launch.site_lammps()
+    try:
+        build = launch.probe_lammps()
+        print(f"lammps {shlex.join(build.command)}: LAMMPS {build.version} "
+              f"({build.version_int}){'' if site else ', the PyPI wheel'}")
+        print(f"mpi {build.mpi or 'none (a serial LAMMPS)'}")
+        try:
+            print(f"launcher {shlex.join(launch.launcher(2))} (for 2 ranks)")
+        except RuntimeError as exc:
+            print(f"launcher: none found ({exc})")
+    except RuntimeError as exc:
+        _say(f"viscocrack info: {exc}")
+        return 1
+    try:
+        if site:
+            _, plugin = launch.check_site_lammps()
+            how = "compiled in (package VISCOCRACK)" if plugin is None else (
+                f"{plugin}, built for LAMMPS {launch.plugin_build_version(plugin)}, loaded by "
+                "the decks (-var plugin)")
+            print(f"plugin {how}")
+        else:
+            print(f"lammps wheel {launch.check_lammps_version()} (plugin built for "
+                  f"{viscocrack.LAMMPS_BUILD_VERSION})")
+            print(f"plugin {launch.plugin_path()}, built for LAMMPS "
+                  f"{launch.plugin_build_version(launch.plugin_path())}, autoloaded")
+    except (launch.LammpsVersionError, FileNotFoundError) as exc:
+        print(f"plugin: does not fit: {exc}")
+        return 1
+    for name in (launch.ENV_LMP, launch.ENV_MPIEXEC, launch.ENV_PLUGIN):
+        if os.environ.get(name):
+            print(f"  {name}={os.environ[name]}")
     return 0
+
+
+def _add_lammps_flags(p: argparse.ArgumentParser) -> None:
+    """--lmp, --mpiexec, --plugin: another LAMMPS than the wheel's (docs/cluster.md)."""
+    g = p.add_argument_group("LAMMPS (default: the PyPI wheel of this environment)")
+    g.add_argument("--lmp", metavar="CMD", default=None,
+                   help=f"LAMMPS executable to run (sets {launch.ENV_LMP})")
+    g.add_argument("--mpiexec", metavar="CMD", default=None,
+                   help=f"MPI launcher, e.g. srun or 'mpirun --bind-to core'; -n N is appended "
+                        f"(sets {launch.ENV_MPIEXEC})")
+    g.add_argument("--plugin", metavar="FILE", default=None,
+                   help=f"viscocrackplugin.so built for that LAMMPS, or {launch.BUILTIN} "
+                        f"(styles compiled in) (sets {launch.ENV_PLUGIN})")
+
+
+def _apply_lammps_flags(args) -> None:
+    """The flags become the environment variables, so that child processes and the
+    ranks of an ensemble see them too."""
+
+    for flag, name in (("lmp", launch.ENV_LMP), ("mpiexec", launch.ENV_MPIEXEC),
+                       ("plugin", launch.ENV_PLUGIN)):
+        value = getattr(args, flag, None)
+        if value:
+            os.environ[name] = value
 
 
 # ---- the parser ------------------------------------------------------------------------------
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="viscocrack", description=__doc__.split("\n\n")[0])
     sub = parser.add_subparsers(dest="command", required=True)
-    sub.add_parser("info", help="show the LAMMPS and plugin this installation uses")
+    info = sub.add_parser("info", help="show the LAMMPS, MPI and plugin the runs use")
     demo = sub.add_parser("demo", help="run the demonstration crack (plain deck in.demo.lmp)")
     demo.add_argument("-o", "--output", default=None, help="run folder (default: runs/demo-<time>)")
     demo.add_argument("--np", type=int, default=1, help="MPI ranks (mpiexec -n NP)")
@@ -330,6 +385,8 @@ def build_parser() -> argparse.ArgumentParser:
                     "breaking) in a moving window for every eta0, W and v, and draw Delta(v) "
                     "with the consistency limit (docs/steady_state.md).")
     _add_steady_arguments(st)
+    for p in (info, demo, run, sw, rep, st):
+        _add_lammps_flags(p)
     return parser
 
 
@@ -340,6 +397,7 @@ _COMMANDS = {"run": _run_main, "analyze": _analyze_main, "sweep": _sweep_main,
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
+    _apply_lammps_flags(args)
     return _COMMANDS[args.command](args)
 
 

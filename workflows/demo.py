@@ -68,12 +68,11 @@ def run_demo(params: DemoParams, outdir: str | pathlib.Path) -> dict:
     strip = dataclasses.replace(strip, bond_types=types)
     write_data(strip, out / "demo.data", bond_types=2)
 
-    cmd = [launch.lmp_executable(), "-in", str(deck_path("in.demo.lmp")), "-log", "log.lammps"]
+    cmd = [*launch.lammps_command(params.np), "-in", str(deck_path("in.demo.lmp")), "-log",
+           "log.lammps", *launch.deck_plugin_args()]
     for k, v in (("data", "demo.data"), ("eta0", params.eta0), ("uth", params.u_th),
                  ("dt", params.dt), ("steps", params.steps)):
         cmd += ["-var", k, str(v)]
-    if params.np > 1:
-        cmd = [launch.mpiexec(), "-n", str(params.np)] + cmd
     t0 = time.perf_counter()
     proc = subprocess.run(cmd, cwd=out, env=launch.lammps_environment())
     wall = time.perf_counter() - t0

@@ -168,7 +168,8 @@ def resume_crack(outdir: str | os.PathLike, *, np: int = 1, progress: bool = Tru
 
 
 def _check_np(np) -> None:
-    cores = os.cpu_count() or 1
+    # a launcher of one's own (srun, mpirun: VISCOCRACK_MPIEXEC) may reach other nodes
+    cores = 1 << 30 if launch.launcher_given() else (os.cpu_count() or 1)
     if isinstance(np, bool) or not isinstance(np, int) or not 1 <= np <= cores:
         raise ValueError(f"np = {np!r} is out of range: need an integer 1 <= np <= {cores} "
                          "(the cores of this machine; more ranks than cores run hundreds of "
@@ -199,10 +200,9 @@ def _launch(params, out, strip, cmdargs, log, *, np, comm, progress, analyze, re
 
 
 def _run_child(params, out, strip, cmdargs, log, np, progress, append):
-    cmd = [launch.lmp_executable(), "-in", str(deck_path(CRACK_DECK)), "-log", log,
-           "-nocite", *cmdargs]
-    if np > 1:
-        cmd = [launch.mpiexec(), "-n", str(np)] + cmd
+    # VISCOCRACK_LMP / VISCOCRACK_MPIEXEC if given (docs/cluster.md), else the wheel's
+    cmd = [*launch.lammps_command(np), "-in", str(deck_path(CRACK_DECK)), "-log", log,
+           "-nocite", *cmdargs, "-var", "nprocs", str(np), *launch.deck_plugin_args()]
     y = strip.positions[:, 1]
     bar = _Progress(float(y.max() - y.min()), float(y.min())) if progress else None
     try:
@@ -239,7 +239,8 @@ def _run_inprocess(params, out, cmdargs, log, comm):
     _chdir(out)  # the deck writes events.txt and restarts here: on every rank
     lmp = None
     try:
-        lmp = launch.open_lammps(["-screen", "lammps.out", *cmdargs], comm=comm, log=out / log)
+        lmp = launch.open_lammps(["-screen", "lammps.out", *cmdargs, "-var", "nprocs",
+                                  str(comm.Get_size())], comm=comm, log=out / log)
         lmp.file(str(deck_path(CRACK_DECK)))
     except Exception as exc:   # noqa: BLE001 - reported below, on every rank
         if type(exc).__name__ == "MPIAbortException" and comm.Get_size() > 1:

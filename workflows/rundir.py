@@ -26,7 +26,7 @@ import time
 from viscocrack.analysis.files import atomic_write, write_json
 
 from .deck import parse_thermo
-from .launch import lammps_environment, lmp_executable
+from .launch import lammps_environment, lmp_command, plugin_load_lines
 from .params import CrackParams
 
 __all__ = ["RunDirError", "RUN_MARKERS", "new_run_dir", "check_output_dir", "make_output_dir",
@@ -172,9 +172,9 @@ def restart_files(out: pathlib.Path) -> list[pathlib.Path]:
 def restart_step(path: pathlib.Path, timeout: float = 120.0) -> int | None:
     """The time step a restart file was written at, read by LAMMPS itself (a file cut
     short by a killed run gives None)."""
-    script = f"read_restart {path.name}\nprint \"VISCOCRACK_STEP $(step)\"\n"
+    script = f"{plugin_load_lines()}read_restart {path.name}\nprint \"VISCOCRACK_STEP $(step)\"\n"
     try:
-        proc = subprocess.run([lmp_executable(), "-nocite", "-log", "none", "-echo", "none"],
+        proc = subprocess.run([*lmp_command(), "-nocite", "-log", "none", "-echo", "none"],
                               input=script, cwd=path.parent, env=lammps_environment(),
                               capture_output=True, text=True, timeout=timeout)
     except subprocess.TimeoutExpired:
