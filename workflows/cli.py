@@ -3,7 +3,8 @@
 ``run`` (one crack run; its flags are the fields of
 :class:`~viscocrack.workflows.params.CrackParams`), ``analyze`` (redo a run's report),
 ``sweep`` (many runs, serial or an MPI ensemble), ``reproduce`` (the paper's figures),
-``demo`` and ``info``.  Exit status: 0 done, 1 a run or some sweep members failed,
+``steady`` (the steady-state branch of forced cracks), ``lattice`` (a strip's data
+file), ``decks`` (the LAMMPS decks, to copy), ``demo`` and ``info``.  Exit status: 0 done, 1 a run or some sweep members failed,
 2 bad input (named in one line, nothing started), 128 + signal when interrupted.
 """
 
@@ -12,6 +13,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import pathlib
+import shutil
 import sys
 import time
 import typing
@@ -19,11 +21,14 @@ import typing
 import numpy as np
 
 from . import launch
+from .datafile import write_data
+from .deck import CRACK_DECK, deck_path
 from .demo import DemoParams, run_demo
+from .lattice import build_strip
 from .params import CrackParams
 from .report import write_report
 from .reproduce import FIGURES, make_figures, run_reproduction, sweep_file
-from .rundir import RunDirError
+from .rundir import RunDirError, check_output_dir, make_output_dir
 from .run import RunFailed, resume_crack, run_crack
 from .steady import SteadyParams, run_steady
 from .sweep import (FAILED, FINISHED, SweepError, SweepInterrupted, launcher_rank0, load_sweep,
@@ -265,6 +270,60 @@ def _steady_main(args) -> int:
     return 0
 
 
+# ---- lattice, decks ----------------------------------------------------------------------------
+def _lattice_main(args) -> int:
+    """Write a strip's data file with the checks of ``run``; 0 done, 2 bad input."""
+    try:
+        p = CrackParams(W=args.W, L=args.L, strain=args.strain, u_th=args.u_th,
+                        grip_columns=args.grip_columns, held_columns=args.held_columns)
+        out = pathlib.Path(args.output)
+        if out.exists() and not args.force:
+            raise RunDirError(f"{out} exists: give another file or --force to replace it")
+        check_output_dir(out.parent, "folder of the data file")
+        strip = build_strip(dataclasses.replace(p.strip_params(), seed_bond_type=args.crack_line))
+        write_data(strip, out)
+    except (ValueError, OSError) as exc:
+        _say(f"viscocrack lattice: {exc}")
+        return 2
+    print(f"{out}: {strip.n_atoms} atoms, {strip.n_bonds} bonds, W = {p.W}, L = {p.L}, "
+          f"strain {p.strain:g} (Delta {p.delta:.3f} at u_th = {p.u_th:g})")
+    return 0
+
+
+def _decks_main(args) -> int:
+    """List the installed decks, or copy one (with the decks it includes) here."""
+    folder = deck_path().parent
+    decks = sorted(p for p in folder.glob("in.*.lmp"))
+    if not args.copy:
+        for p in decks:
+            first = next((ln[1:].strip() for ln in p.read_text().splitlines()
+                          if ln.startswith("#") and ln[1:].strip()), "")
+            print(f"  {p.name:16s} {first}")
+        print(f"in {folder}; copy one here with: viscocrack decks --copy NAME")
+        return 0
+    names = {p.name for p in decks}
+    if args.copy not in names:
+        _say(f"viscocrack decks: no deck {args.copy!r}; the decks are: {', '.join(sorted(names))}")
+        return 2
+    # a deck that includes another needs it beside it
+    wanted = [args.copy] + (["in.strip.lmp"] if args.copy == CRACK_DECK else [])
+    dest = pathlib.Path(args.to)
+    for name in wanted:
+        target = dest / name
+        if target.exists() and not args.force:
+            _say(f"viscocrack decks: {target} exists; --force replaces it")
+            return 2
+    try:
+        make_output_dir(dest, "folder to copy the deck to")
+        for name in wanted:
+            shutil.copyfile(folder / name, dest / name)
+    except (RunDirError, OSError) as exc:
+        _say(f"viscocrack decks: {exc}")
+        return 2
+    print(f"copied {', '.join(wanted)} to {dest}")
+    return 0
+
+
 # ---- demo, info ----------------------------------------------------------------------------
 def _demo_main(args) -> int:
     kw = {"np": args.np} | ({"steps": args.steps} if args.steps else {})
@@ -330,12 +389,32 @@ def build_parser() -> argparse.ArgumentParser:
                     "breaking) in a moving window for every eta0, W and v, and draw Delta(v) "
                     "with the consistency limit (docs/steady_state.md).")
     _add_steady_arguments(st)
+    lat = sub.add_parser("lattice", help="write a strip's LAMMPS data file (the checks of run)")
+    d = CrackParams()
+    lat.add_argument("--W", type=int, default=d.W, help=f"nodes across the strip (default {d.W})")
+    lat.add_argument("--L", type=int, default=d.L, help=f"nodes along it (default {d.L})")
+    lat.add_argument("--strain", type=float, default=d.strain,
+                     help=f"affine pre-strain eps_x (default {d.strain})")
+    lat.add_argument("--u-th", type=float, default=d.u_th,
+                     help=f"breaking threshold the strain must stay below (default {d.u_th})")
+    lat.add_argument("--grip-columns", type=int, default=d.grip_columns,
+                     help=f"columns held by each grip (default {d.grip_columns})")
+    lat.add_argument("--held-columns", type=int, default=0,
+                     help="bonds within this many columns of a grip get bond type 3")
+    lat.add_argument("--crack-line", action="store_true",
+                     help="the bonds across the centre line get bond type 2 (needs an even W)")
+    lat.add_argument("-o", "--output", default="strip.data", help="data file (default strip.data)")
+    lat.add_argument("--force", action="store_true", help="replace an existing file")
+    dk = sub.add_parser("decks", help="list the installed LAMMPS decks, or copy one here")
+    dk.add_argument("--copy", metavar="NAME", default=None, help="copy this deck (e.g. in.crack.lmp)")
+    dk.add_argument("--to", default=".", help="folder to copy it to (default: here)")
+    dk.add_argument("--force", action="store_true", help="replace existing files")
     return parser
 
 
 _COMMANDS = {"run": _run_main, "analyze": _analyze_main, "sweep": _sweep_main,
-             "reproduce": _reproduce_main, "steady": _steady_main, "demo": _demo_main,
-             "info": _info_main}
+             "reproduce": _reproduce_main, "steady": _steady_main, "lattice": _lattice_main,
+             "decks": _decks_main, "demo": _demo_main, "info": _info_main}
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -33,7 +33,8 @@ TIP_BAND = 3.0
 #: the crack deck's variables that are not CrackParams fields: the run sets them
 #: (:func:`crack_deck_args`) or leaves their defaults
 DECK_ONLY = {
-    "data": "the lattice data file",
+    "data": "the lattice data file (none: in.strip.lmp builds the strip in LAMMPS)",
+    "strip_deck": "the path of in.strip.lmp",
     "resume": "1: continue from the restart file `restart`",
     "restart": "the restart file to continue from",
     "xcut": "x of the seed line (default: mid strip)",
