@@ -25,7 +25,7 @@ from .datafile import write_data
 from .deck import CRACK_DECK, deck_path
 from .demo import DemoParams, run_demo
 from .lattice import build_strip
-from .params import CrackParams
+from .params import CrackParams, default_window
 from .report import write_report
 from .reproduce import FIGURES, make_figures, run_reproduction, sweep_file
 from .rundir import RunDirError, check_output_dir, make_output_dir
@@ -71,9 +71,15 @@ def _add_param_flags(p: argparse.ArgumentParser) -> None:
             continue
         shown = "none" if default is None else default
         kw = {"choices": meta["choices"]} if "choices" in meta else {}
+        if meta.get("cli_auto"):      # a number, or "auto" (resolved once W is known)
+            kind = _number_or_auto
         p.add_argument(flag, dest=f.name, type=kind, default=default, metavar=f.name.upper()
                        if "choices" not in meta else None,
                        help=f"{meta['help']} (default {shown})", **kw)
+
+
+def _number_or_auto(text: str):
+    return "auto" if text == "auto" else float(text)
 
 
 def _run_main(args) -> int:
@@ -82,6 +88,8 @@ def _run_main(args) -> int:
             summary = resume_crack(args.resume, np=args.np, progress=not args.quiet)
         else:
             values = {f.name: getattr(args, f.name) for f in dataclasses.fields(CrackParams)}
+            if values["window"] == "auto":
+                values["window"] = default_window(values["W"])
             summary = run_crack(CrackParams(**values), args.output, np=args.np,
                                 progress=not args.quiet, overwrite=args.overwrite)
     except RunFailed as exc:

@@ -43,7 +43,7 @@ from viscocrack.analysis.checks import as_float, as_int, fail, one_of, require
 
 from .lattice import StripParams
 
-__all__ = ["CrackParams", "DtLimitError", "max_atoms", "deck_fields"]
+__all__ = ["CrackParams", "DtLimitError", "default_window", "max_atoms", "deck_fields"]
 
 _OWNER = "CrackParams"
 #: most time steps a run may ask for (LAMMPS counts steps in 64 bits; this is a
@@ -51,6 +51,13 @@ _OWNER = "CrackParams"
 MAX_STEPS = 10**10
 #: most output steps between two outputs
 MAX_EVERY = 10**9
+
+
+def default_window(W: int) -> float:
+    """The shortest window that keeps a crack's terminal velocity within 0.5 % of the full
+    strip's, measured for W = 25, 50, 100 and eta0 = 0.5 ... 2 (benchmarks/WINDOW.md):
+    3 W_phys + 40 a."""
+    return float(math.ceil(3.0 * float(theory.strip_width(W)) + 40.0))
 
 
 def max_atoms() -> int:
@@ -180,7 +187,7 @@ class CrackParams:
     noise_kind: str = _f("step", "noise_kind", "step (the paper's, per step) or white",
                          choices=("step", "white"))
     window: float = _f(0.0, None, "moving window of this length along the strip [a]; sets L "
-                                  "(0: the whole strip)")
+                                  "(0: the whole strip; auto: 3 W_phys + 40)", cli_auto=True)
     advance: float = _f(0.0, None, "stop when the crack has advanced this far [a] (0: at the "
                                    "far edge; needed with --window)")
     window_ahead: float | None = _f(None, "window_ahead", "strip the window keeps ahead of the "
