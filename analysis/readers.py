@@ -450,6 +450,19 @@ def _box_origin(bound_lines):
     return [r[0] for r in rows]
 
 
+def dump_periodicity(path) -> tuple[bool, bool, bool]:
+    """Whether the box of a text dump is periodic along x, y, z (its first frame's
+    ``ITEM: BOX BOUNDS`` flags: pp periodic, f/s/m not)."""
+    with open(path, encoding="utf-8", errors="replace") as fh:
+        for line in fh:
+            if line.startswith("ITEM: BOX BOUNDS"):
+                flags = [f for f in line.split()[3:] if len(f) == 2 and f.isalpha()]
+                if len(flags) == 3:
+                    return tuple(f == "pp" for f in flags)
+                break
+    return (True, True, True)
+
+
 def _frame_origins(path, n_frames):
     """Box lower corner (xlo, ylo, zlo) of the first ``n_frames`` frames of a dump."""
     origins = []
@@ -642,6 +655,7 @@ def universe(data, dump=None, *, dt=1.0, atom_style=DATA_ATOM_STYLE,
             raise ValueError(f"LAMMPS dump file {str(dump)!r} has no complete frame")
         origins = _frame_origins(dump, n_frames)
         u.trajectory.add_transformations(_ShiftToLammpsOrigin(origins))
+        u.periodic = dump_periodicity(dump)
         return u
 
     if kwargs:
@@ -656,6 +670,7 @@ def universe(data, dump=None, *, dt=1.0, atom_style=DATA_ATOM_STYLE,
     u = topo.copy()
     u.load_new(pos, format=_dump_memory_reader(), velocities=vel, dimensions=dims,
                steps=steps, step_dt=float(dt), extra=extra)
+    u.periodic = dump_periodicity(dump)
     return u
 
 

@@ -266,6 +266,11 @@ class StressField(AnalysisBase):
         Lattice spacing.
     store_atoms : bool, default True
         Keep the per-atom stresses of every frame in ``results``.
+    max_bond : float, default 1.5
+        A bond of the topology whose atoms are farther apart than this (units of r0)
+        is not an intact bond in that frame: an intact brittle bond is never longer
+        than r0 + u_th, so such a bond broke (its event may be missing from a cut
+        file) or is the seam of a moving window, whose rows re-bond as they move.
 
     Attributes
     ----------
@@ -298,6 +303,7 @@ class StressField(AnalysisBase):
                  bin_size: float = 1.0, tip_window=((-15.0, 15.0), (-25.0, 25.0)),
                  tip_offset: float = 0.5, r_band=(3.0, 10.0), r_star: float = 5.0,
                  line_halfwidth: float = 0.75, a: float = 1.0, store_atoms: bool = True,
+                 max_bond: float = 1.5,
                  verbose: bool = False):
         super().__init__(universe.trajectory, verbose=verbose)
         self._u = universe
@@ -305,6 +311,7 @@ class StressField(AnalysisBase):
         self._along, self._across, self._sign = _axis(axis)
         self.K = _positive("K", K)
         self.r0 = _positive("r0", r0)
+        self.max_bond = _positive("max_bond", max_bond) * self.r0
         self.eta0 = float(eta0)
         if not np.isfinite(self.eta0) or self.eta0 < 0:
             raise ValueError(f"eta0 = {eta0!r} is out of range: need eta0 >= 0")
@@ -361,35 +368,49 @@ class StressField(AnalysisBase):
         self._grip = np.isin(self._types, GRIP_TYPES)
         bonds = np.asarray(u.bonds.indices, dtype=np.int64)
         self._bi, self._bj = bonds[:, 0], bonds[:, 1]
-        # step at which each data-file bond breaks (never: max int)
-        self._break_step = np.full(len(bonds), np.iinfo(np.int64).max, dtype=np.int64)
-        self._break_time = np.full(len(bonds), np.inf)
+        # the breaks of each bond: its step, time and where (a moving window moves a
+        # broken bond's atoms to the front as an intact bond of the same atom IDs, so a
+        # break holds for the bond where it happened, not for its IDs forever)
+        self._axis_name = "y" if self._along == 1 else "x"
+        ev_b, ev_s, ev_t, ev_y = [], [], [], []
         if self.events is not None and len(self.events):
             ids = np.asarray(u.atoms.ids, dtype=np.int64)
             index = {int(k): i for i, k in enumerate(ids)}
             key = {(int(min(p, q)), int(max(p, q))): b for b, (p, q) in enumerate(bonds)}
             unknown = 0
-            for s, t, i1, i2 in zip(self.events.step, self.events.time, self.events.id1,
-                                    self.events.id2):
+            for s, t, i1, i2, y in zip(self.events.step, self.events.time, self.events.id1,
+                                       self.events.id2, getattr(self.events, self._axis_name)):
                 p, q = index.get(int(i1)), index.get(int(i2))
                 b = key.get((min(p, q), max(p, q))) if p is not None and q is not None else None
                 if b is None:
                     unknown += 1
                     continue
-                if s < self._break_step[b]:
-                    self._break_step[b] = s
-                    self._break_time[b] = t
+                ev_b.append(b)
+                ev_s.append(int(s))
+                ev_t.append(float(t))
+                ev_y.append(float(y))
             if unknown:
                 warnings.warn(f"StressField: {unknown} broken-bond events name no bond of "
                               "the data file; they are ignored", stacklevel=2)
+        self._ev_b = np.asarray(ev_b, dtype=np.int64)
+        self._ev_s = np.asarray(ev_s, dtype=np.int64)
+        self._ev_t = np.asarray(ev_t, dtype=float)
+        self._ev_y = np.asarray(ev_y, dtype=float)
         # lattice direction offset (30 deg for the paper orientation, 0 for rotated)
         x0 = np.asarray(u.trajectory.ts.positions[:, :2], float)
+        self._reach = 0.5 * float(np.ptp(x0[:, self._along]))
         d = self._bond_vectors(x0, u.trajectory.ts.dimensions)
         ang = np.arctan2(d[:, 1], d[:, 0])
         self._phase = float(np.angle(np.mean(np.exp(6j * ang)))) / 6.0
-        # lab grid from the first frame's extent (+ 2 bins)
+        # lab grid over the extent of every frame (+ 2 bins): a moving window's atoms
+        # travel along the strip
         h = self.bin_size
-        lo, hi = x0.min(axis=0) - 2 * h, x0.max(axis=0) + 2 * h
+        lo, hi = x0.min(axis=0), x0.max(axis=0)
+        for ts in u.trajectory[self.start:self.stop:self.step]:
+            xs = ts.positions[:, :2]
+            lo, hi = np.minimum(lo, xs.min(axis=0)), np.maximum(hi, xs.max(axis=0))
+        u.trajectory[0]
+        lo, hi = lo - 2 * h, hi + 2 * h
         self._xe, self._ye = _edges(lo[0], hi[0], h), _edges(lo[1], hi[1], h)
         (wx0, wx1), (wy0, wy1) = self.tip_window
         self._txe, self._tye = _edges(wx0, wx1, h), _edges(wy0, wy1, h)
@@ -423,7 +444,10 @@ class StressField(AnalysisBase):
         d = x[self._bi] - x[self._bj]
         if dims is not None:
             box = np.asarray(dims[:2], float)
-            ok = np.isfinite(box) & (box > 0)
+            # minimum image along the periodic directions only: a shrink-wrapped strip's
+            # box is no period (a moving window's seam is a box length long)
+            per = np.asarray(getattr(self._u, "periodic", (True, True))[:2], bool)
+            ok = np.isfinite(box) & (box > 0) & per
             d[:, ok] -= box[ok] * np.round(d[:, ok] / box[ok])   # minimum image
         return d
 
@@ -439,6 +463,21 @@ class StressField(AnalysisBase):
             return np.full(2, np.nan)
         p[self._along] += self._sign * self.tip_offset
         return p
+
+    def _intact(self, x, step, time):
+        """The bonds of the topology not broken by this frame: a bond is broken once an
+        event names it, for as long as it is where it broke (within half the strip's
+        extent along the crack: a moving window's rows come back far away)."""
+        intact = np.ones(len(self._bi), dtype=bool)
+        if not len(self._ev_b):
+            return intact
+        done = (self._ev_s <= int(step)) if step is not None else \
+            (self._ev_t <= time + 1e-9 * max(1.0, abs(time)))
+        b = self._ev_b[done]
+        here = 0.5 * (x[self._bi[b], self._along] + x[self._bj[b], self._along])
+        near = np.abs(here - self._ev_y[done]) < self._reach
+        intact[b[near]] = False
+        return intact
 
     # -- per-atom stress ----------------------------------------------------------
     def per_atom(self, ts, step=None):
@@ -460,12 +499,11 @@ class StressField(AnalysisBase):
         S_el = S_tot - S_d if self.virial == "total" else S_tot
         if step is None:
             step = ts.data.get("step")
-        if step is not None:
-            intact = self._break_step > int(step)
-        else:
-            intact = self._break_time > float(ts.time) + 1e-9 * max(1.0, abs(float(ts.time)))
+        intact = self._intact(x, step, float(ts.time))
+        d_all = self._bond_vectors(x, ts.dimensions)
+        intact &= np.hypot(d_all[:, 0], d_all[:, 1]) < self.max_bond
         bi, bj = self._bi[intact], self._bj[intact]
-        d = self._bond_vectors(x, ts.dimensions)[intact]
+        d = d_all[intact]
         r = np.hypot(d[:, 0], d[:, 1])
         nvec = d / r[:, None]
         nn = np.column_stack([nvec[:, 0] ** 2, nvec[:, 1] ** 2, nvec[:, 0] * nvec[:, 1]])

@@ -154,3 +154,23 @@ def test_the_strip_moves_and_keeps_its_atoms(lmp, tmp_path):
     assert x[:, 1].min() >= back - 1e-9 and front - back == pytest.approx(39, abs=1e-9)
     # every bond is a lattice bond: no atom farther than r0 + u_th from a bond partner
     assert lmp.get_thermo("ebond") < 1.0
+
+
+def test_stress_fields_of_a_windowed_run_see_every_bond(tmp_path):
+    """A windowed run with dumps: with the bonds its rows make across the wrap, the
+    per-bond virials add up to LAMMPS's stress in every frame (the check of the stress
+    field; it fails by 277 % without them), every broken bond is a bond of the
+    topology, and the lab grid covers the strip where the window has gone."""
+    import warnings
+
+    import h5py
+
+    p = CrackParams(**{**BASE, "window": 90, "advance": 300.0, "dump_every": 1000})
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", UserWarning)
+        run_crack(p, tmp_path / "w", progress=False)
+    with h5py.File(tmp_path / "w" / "results.h5") as h5:
+        check = h5["stress/virial_check"][()]
+        ye = h5["stress/y_edges"][()]
+    assert np.max(check) < 1e-3        # the dump's 10 digits; 2.8 without the wrap bonds
+    assert ye.max() > 300 and ye.min() < 0

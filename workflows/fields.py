@@ -23,9 +23,30 @@ from viscocrack.analysis.readers import read_events, read_thermo, universe
 from viscocrack.analysis.stress import StressField, frame_index
 from viscocrack.analysis.tips import crack_path, tip_track
 
+from .lattice import StripParams, build_strip
 from .rundir import run_logs
 
 __all__ = ["analyze_fields", "check_dump_complete", "run_stress", "run_thermo"]
+
+
+def add_window_seam(u, W: int, rows: int) -> None:
+    """Give a moving window's universe the bonds its rows make across the wrap.
+
+    The window's atom IDs are 1 + i + W (j mod rows): as rows move from the back to the
+    front, the top row bonds to the row of slot 0, a bond the data file (a strip of
+    ``rows`` rows) does not have.  With those bonds added, every frame's intact bonds are
+    in the topology; the bonds that the move takes apart (the old front to the old back,
+    a window's length apart) are excluded frame by frame by their length
+    (:class:`~viscocrack.analysis.stress.StressField`'s ``max_bond``).
+    """
+    longer = build_strip(StripParams(W=W, L=rows + 1))
+    b = longer.bonds[(longer.row[longer.bonds] == rows).any(axis=1)]
+    ids = np.where(b >= rows * W, b - rows * W, b) + 1        # row `rows` is slot 0
+    index = {int(t): k for k, t in enumerate(u.atoms.ids)}
+    old = [tuple(map(int, b)) for b in u.bonds.indices]
+    # the data file's bond types come as a tuple that cannot grow: set the bonds anew
+    u.delete_bonds(old)
+    u.add_bonds(old + [(index[int(p)], index[int(q)]) for p, q in ids])
 
 
 def run_thermo(out: pathlib.Path) -> dict:
@@ -150,6 +171,8 @@ def analyze_fields(run_dir, *, frame="half", bin_size: float = 1.0, r_band=(3.0,
                          "uses its complete rows")
     budget = energy_budget(thermo)
     u = universe(out / "strip.data", dump, dt=dt, additional_columns=list(DUMP_COLUMNS))
+    if params.get("window", 0.0) > 0:
+        add_window_seam(u, int(params["W"]), int(params["L"]))
 
     track = tip_track(events, axis="y")
     sf = StressField(u, events=events, tip=track if len(track) else None, K=K, eta0=eta0,
@@ -157,8 +180,12 @@ def analyze_fields(run_dir, *, frame="half", bin_size: float = 1.0, r_band=(3.0,
     sf.run()
     R = sf.results
     nf = len(R.time)
+    # the frame "half": the tip nearest the middle of the crack's path (the strip's, or
+    # of the advance of a run that stops at one: a windowed strip is not the path)
     y0 = float(u.trajectory[0].positions[:, 1].min())
     y1 = float(u.trajectory[0].positions[:, 1].max())
+    if params.get("advance", 0.0) > 0:
+        y1 = y0 + float(params["advance"])
     if frame == "half":
         ty = R.tip[:, 1]
         if np.any(np.isfinite(ty)):
@@ -210,6 +237,9 @@ def analyze_fields(run_dir, *, frame="half", bin_size: float = 1.0, r_band=(3.0,
         "n_tips": int(path.n_tips),
         "heat_total": _finite(hm_last.total),
         "heat_total_thermo": _finite(diss_thermo),
+        "heat_total_note": ("a moving window: the heat map holds the atoms in the window at "
+                            "the last dump; heat_total_thermo counts the rows taken out too"
+                            if params.get("window", 0.0) > 0 else None),
         "heat_frame_time": float(hm_last.time),
         "delta_T_max_lattice": _finite(heating["delta_T_max_lattice"]),
         "delta_T_max_K_PMMA": _finite(heating["delta_T_max_K"]),
