@@ -295,9 +295,10 @@ class GripWork(AnalysisBase):
         r = np.hypot(d[:, 0], d[:, 1])
         n = d / r[:, None]
         f = self._K * (r - self._r0) + self._eta0 * np.einsum("ij,ij->i", n, v[bi] - v[bj])
-        F = np.zeros_like(x)               # bond forces on the atoms
-        np.add.at(F, bi, -f[:, None] * n)
-        np.add.at(F, bj, f[:, None] * n)
+        # bond forces on the atoms: -f n on i, +f n on j (bincount: fast on large frames)
+        F = np.column_stack([np.bincount(bj, weights=f * n[:, c], minlength=len(x))
+                             - np.bincount(bi, weights=f * n[:, c], minlength=len(x))
+                             for c in range(2)])
         self._times.append(float(ts.time))
         self._pos.append(x[self._grip])
         self._force.append(-F[self._grip])  # force of the grips on the system

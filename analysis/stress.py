@@ -218,6 +218,13 @@ def _bin_mean(x, y, values, xe, ye):
     return out, count.T.astype(np.int64)
 
 
+def _scatter_rows(index, values, n):
+    """``out[index[k]] += values[k]`` for rows of ``values`` (m, c) into (n, c); bincount
+    per column, many times faster than ``np.add.at`` on large frames."""
+    return np.column_stack([np.bincount(index, weights=values[:, c], minlength=n)
+                            for c in range(values.shape[1])]).reshape(n, values.shape[1])
+
+
 class StressField(AnalysisBase):
     """Per-atom stress, stress maps, Cotterell-Rice map and T-stress of a run.
 
@@ -515,13 +522,10 @@ class StressField(AnalysisBase):
         ang = np.arctan2(d[:, 1], d[:, 0]) - self._phase
         cls = np.mod(np.rint(ang / (np.pi / 3)), 3).astype(np.int64)
         n = self._n
-        count = np.zeros((n, 3), dtype=np.int64)
-        np.add.at(count, (bi, cls), 1)
-        np.add.at(count, (bj, cls), 1)
+        count = (np.bincount(3 * bi + cls, minlength=3 * n)
+                 + np.bincount(3 * bj + cls, minlength=3 * n)).reshape(n, 3)
         # consistency of the per-bond elastic virials with LAMMPS
-        S_check = np.zeros((n, 3))
-        np.add.at(S_check, bi, T_el)
-        np.add.at(S_check, bj, T_el)
+        S_check = _scatter_rows(bi, T_el, n) + _scatter_rows(bj, T_el, n)
         scale = float(np.max(np.abs(S_el))) if S_el.size else 0.0
         check = float(np.max(np.abs(S_check - S_el)) / scale) if scale > 0 else 0.0
         # mirror copies for directions with one intact bond
@@ -529,8 +533,8 @@ class StressField(AnalysisBase):
         dS_d = np.zeros((n, 3))
         for end in (bi, bj):
             one = count[end, cls] == 1
-            np.add.at(dS_el, end[one], T_el[one])
-            np.add.at(dS_d, end[one], T_d[one])
+            dS_el += _scatter_rows(end[one], T_el[one], n)
+            dS_d += _scatter_rows(end[one], T_d[one], n)
         surface = count.sum(axis=1) < 6
         incomplete = np.any(count == 0, axis=1)
         return (S_el + dS_el) / A0, (S_d + dS_d) / A0, surface, incomplete, check

@@ -85,6 +85,20 @@ def test_branch_features_read_the_threshold_the_gap_and_the_limit():
     assert f["v_c"] == pytest.approx(0.7 + 0.1 * (1 - 0.98) / (1.04 - 0.98))
     assert f["stable"] == [0.2, f["v_c"]]
     assert features(v, delta, ratio * 0.5)["v_c"] is None
+    assert f["v_lo"] is None
+
+
+def test_branch_features_read_the_limit_above_the_gap_when_slow_cracks_are_inconsistent():
+    # eta0 = 0 at W = 50 (runs/steady): off-line bonds outstretch the cut ones at 0.1-0.4 c_R
+    v = np.array([0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9])
+    delta = np.array([1.79, 1.48, 1.45, 1.36, 1.15, 1.17, 1.23, 1.31, 1.43])
+    ratio = np.array([1.41, 1.11, 1.19, 1.06, 0.84, 0.83, 0.89, 0.98, 1.21])
+    f = features(v, delta, ratio)
+    assert f["delta_c"] == 1.15 and f["v_gap"] == 0.5
+    assert f["v_c"] == pytest.approx(0.8 + 0.1 * 0.02 / 0.23)
+    assert f["v_lo"] == pytest.approx(0.4 + 0.1 * 0.06 / 0.22)
+    # the minimum sits next to the inconsistent part: a bound, not a resolved gap
+    assert not f["gap_resolved"] and f["stable"] == [0.5, f["v_c"]]
 
 
 def test_viscocrack_steady_writes_the_curve(tmp_path):

@@ -20,7 +20,7 @@ Examples
 --------
 >>> p = SteadyParams(eta0=(1.0,), W=(50,), speeds=(0.3, 0.5))
 >>> m = p.members()
->>> len(m), m[0]["forced"], round(m[0]["seed_speed"] / 0.56302, 3)
+>>> len(m), m[0]["forced"], round(float(m[0]["seed_speed"]) / 0.56302, 3)
 (2, True, 0.3)
 """
 
@@ -182,33 +182,50 @@ def steady_curves(table: dict) -> dict:
 
 
 def branch_features(v, delta, ratio) -> dict:
-    """Trapping threshold, velocity gap, stable part and consistency limit of a branch.
+    """Trapping threshold, velocity gap, stable part and consistency limits of a branch.
 
     ``v`` [c_R] increasing, ``delta`` Delta(v), ``ratio`` the off-line stretch over s*.
-    ``v_c``: where ``ratio`` first reaches 1 (linear interpolation), None if never;
-    ``delta_c`` and ``v_gap``: the minimum of Delta over the consistent points and its
-    velocity (the smallest steady velocity; below it dDelta/dv < 0, unstable);
-    ``stable``: the velocities above v_gap and below v_c.
+
+    - ``delta_c`` and ``v_gap``: the minimum of Delta over the self-consistent points
+      (``ratio < 1``) and its velocity: the smallest steady velocity; below it
+      dDelta/dv < 0 (unstable).  ``gap_resolved`` is False when the minimum is at the
+      slowest point measured (then it is a bound, not a gap).
+    - ``v_c``: the consistency limit above the gap, where ``ratio`` first reaches 1 on
+      the way up from ``v_gap`` (linear interpolation), None if it never does;
+      ``v_lo``: the same on the way down (a slow crack whose off-line bonds are the more
+      stretched ones, as at eta0 = 0), None if the branch is consistent down to its end.
+    - ``stable``: ``[v_gap, v_c]`` (v_c the fastest point measured when None).
+
+    Examples
+    --------
+    >>> f = branch_features([0.1, 0.3, 0.5, 0.7, 0.9], [1.8, 1.4, 1.2, 1.3, 1.5],
+    ...                     [1.2, 0.9, 0.8, 0.9, 1.1])
+    >>> f["delta_c"], f["v_gap"], round(f["v_c"], 3), round(f["v_lo"], 3)
+    (1.2, 0.5, 0.8, 0.233)
     """
     v, delta, ratio = (np.asarray(a, float) for a in (v, delta, ratio))
     ok = np.isfinite(v) & np.isfinite(delta) & np.isfinite(ratio)
     v, delta, ratio = v[ok], delta[ok], ratio[ok]
-    if len(v) == 0:
-        return {"v_c": None, "delta_c": None, "v_gap": None, "stable": [None, None]}
-    v_c = None
-    above = np.flatnonzero(ratio >= 1.0)
-    if above.size:
-        k = int(above[0])
-        v_c = float(v[k]) if k == 0 else float(np.interp(1.0, ratio[k - 1:k + 1], v[k - 1:k + 1]))
+    none = {"v_c": None, "v_lo": None, "delta_c": None, "v_gap": None, "gap_resolved": False,
+            "stable": [None, None]}
     cons = ratio < 1.0
     if not cons.any():
-        return {"v_c": v_c, "delta_c": None, "v_gap": None, "stable": [None, None]}
+        return none
     k = int(np.argmin(np.where(cons, delta, np.inf)))
-    v_gap = float(v[k])
-    return {"v_c": v_c, "delta_c": float(delta[k]), "v_gap": v_gap,
-            # the minimum at the slowest point measured is a bound, not a gap
-            "gap_resolved": bool(k > 0),
-            "stable": [v_gap, v_c if v_c is not None else float(v[cons].max())]}
+
+    def crossing(j_out, j_in):
+        # ratio is < 1 at j_in and >= 1 at j_out, neighbours
+        lo, hi = sorted((j_in, j_out))
+        return float(np.interp(1.0, ratio[lo:hi + 1], v[lo:hi + 1])) if ratio[hi] > ratio[lo] \
+            else float(np.interp(1.0, ratio[lo:hi + 1][::-1], v[lo:hi + 1][::-1]))
+
+    up = np.flatnonzero(~cons[k:])
+    v_c = crossing(k + int(up[0]), k + int(up[0]) - 1) if up.size else None
+    down = np.flatnonzero(~cons[:k])
+    v_lo = crossing(int(down[-1]), int(down[-1]) + 1) if down.size else None
+    return {"v_c": v_c, "v_lo": v_lo, "delta_c": float(delta[k]), "v_gap": float(v[k]),
+            "gap_resolved": bool(k > 0 and (v_lo is None or v[k - 1] > v_lo)),
+            "stable": [float(v[k]), v_c if v_c is not None else float(v[k:][cons[k:]].max())]}
 
 
 def write_curves(curves: dict, out: pathlib.Path) -> None:
