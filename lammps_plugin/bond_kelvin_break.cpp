@@ -3,7 +3,9 @@
 
    F_i = -[K (r - r0) + eta0 n.(v_i - v_j)] n,  n = (x_i - x_j)/r,  F_j = -F_i
    The bond breaks, for good, in the first force evaluation in which
-   |r - r0| > u_th (or r - r0 > u_th with "break tension").
+   |r - r0| > u_th (or r - r0 > u_th with "break tension").  With "substep
+   yes" (velocity Verlet) that evaluation still applies the bond's force,
+   weighted so that the bond's impulse ends at the crossing inside the step.
 ------------------------------------------------------------------------- */
 
 #include "bond_kelvin_break.h"
@@ -33,7 +35,7 @@ const char *const BondKelvinBreak::accounts_id = "KELVIN_BREAK_ACCOUNTS";
 /* ---------------------------------------------------------------------- */
 
 BondKelvinBreak::BondKelvinBreak(LAMMPS *_lmp) :
-    Bond(_lmp), break_mode(BREAK_BOTH), virial_elastic(0), damp_virial_request(0),
+    Bond(_lmp), break_mode(BREAK_BOTH), virial_elastic(0), substep(0), damp_virial_request(0),
     vdamp(nullptr), nmax_vdamp(0), vdamp_valid(0), watch(0), k(nullptr), r0(nullptr), eta0(nullptr),
     uth(nullptr), accounts(nullptr)
 {
@@ -181,6 +183,10 @@ template <int EVFLAG, int NEWTON_BOND, int VDAMP, int TWO_D> void BondKelvinBrea
   const int mode = break_mode;
   // local copies: the compiler cannot prove the member arrays do not alias f
   const double *const kk = k, *const rr0 = r0, *const eta = eta0, *const uu = uth;
+  // the sub-step crossing needs the half-step velocities of velocity Verlet (the setup
+  // evaluation and Heun's stages break by the plain rule)
+  const double dt = update->dt;
+  const int cross = substep && !update->setupflag && accounts->stage() == KelvinScheme::VERLET;
 
   // LAMMPS lists the bonds atom by atom (bondlist[n][0] is the atom that owns the
   // bond), so the first atom's force and heat are summed in registers over its run of
@@ -218,28 +224,40 @@ template <int EVFLAG, int NEWTON_BOND, int VDAMP, int TWO_D> void BondKelvinBrea
     const double rinv2 = 1.0 / rsq;
     const double dr = r - rr0[type];
 
-    if (mode != BREAK_OFF) {
-      const double s = (mode == BREAK_BOTH) ? fabs(dr) : dr;
-      if (s > uu[type]) {
-        process_broken(n, i1, i2, r, dr, 0);
-        continue;
-      }
-    }
-
     const double dvx = v[i1].x - v[i2].x;
     const double dvy = v[i1].y - v[i2].y;
     const double dvz = TWO_D ? 0.0 : v[i1].z - v[i2].z;
     const double rdv = delx * dvx + dely * dvy + delz * dvz;    // r n.(v_i - v_j)
 
+    // w: the weight of this evaluation's force, 1 but in the step a bond breaks
+    double w = 1.0, delay = -1.0;
+    if (mode != BREAK_OFF) {
+      const double s = (mode == BREAK_BOTH) ? fabs(dr) : dr;
+      if (s > uu[type]) {
+        if (!cross) {
+          process_broken(n, i1, i2, r, dr, 0);
+          continue;
+        }
+        // the stretch crossed u_th a time delay before this evaluation (x moved at
+        // the half-step velocity through the step); in velocity Verlet's force
+        // intervals the bond's last full force acted until dt/2 before now, so this
+        // one acts with the weight 1/2 - delay/dt in [-1/2, 1/2]: the bond's impulse
+        // ends at the crossing, not at the step after it
+        const double sdot = ((mode == BREAK_BOTH && dr < 0.0) ? -rdv : rdv) / r;
+        delay = sdot > 0.0 ? std::min((s - uu[type]) / sdot, dt) : 0.5 * dt;
+        w = 0.5 - delay / dt;
+      }
+    }
+
     const double fel = -kk[type] * dr * r * rinv2;    // spring force / r
     const double fdmp = -eta[type] * rdv * rinv2;     // dashpot force / r
-    const double fbond = fel + fdmp;
+    const double fbond = (fel + fdmp) * w;
 
     fx1 += delx * fbond;
     fy1 += dely * fbond;
     if (!TWO_D) fz1 += delz * fbond;
     // dashpot power eta0 (n.dv)^2 = -fdmp (r n.dv), half to each atom
-    const double q = -hdtw * fdmp * rdv;
+    const double q = -hdtw * w * fdmp * rdv;
     q1 += q;
     if (NEWTON_BOND || i2 < nlocal) {
       f[i2].x -= delx * fbond;
@@ -248,25 +266,29 @@ template <int EVFLAG, int NEWTON_BOND, int VDAMP, int TWO_D> void BondKelvinBrea
       sink.add(i2, q);
     }
 
-    if (EVFLAG) {
+    // a bond that breaks now is gone from the state at this step: its energy goes to the
+    // books (process_broken) and its last partial force to no stress, as without substep
+    if (EVFLAG && delay < 0.0) {
       const double ebond = eflag_either ? 0.5 * kk[type] * dr * dr : 0.0;
-      ev_tally(i1, i2, nlocal, NEWTON_BOND, ebond, virial_elastic ? fel : fbond, delx, dely, delz);
+      ev_tally(i1, i2, nlocal, NEWTON_BOND, ebond, virial_elastic ? fel : fbond, delx, dely,
+               delz);
     }
 
-    if (VDAMP) {
+    if (VDAMP && delay < 0.0) {
       // same convention as the bond part of compute stress/atom: half the pair virial per atom
       const double h = 0.5 * fdmp;
       const double vxx = h * delx * delx, vyy = h * dely * dely, vzz = h * delz * delz;
       const double vxy = h * delx * dely, vxz = h * delx * delz, vyz = h * dely * delz;
       if (NEWTON_BOND || i1 < nlocal) {
-        double *w = vdamp[i1];
-        w[0] += vxx; w[1] += vyy; w[2] += vzz; w[3] += vxy; w[4] += vxz; w[5] += vyz;
+        double *a = vdamp[i1];
+        a[0] += vxx; a[1] += vyy; a[2] += vzz; a[3] += vxy; a[4] += vxz; a[5] += vyz;
       }
       if (NEWTON_BOND || i2 < nlocal) {
-        double *w = vdamp[i2];
-        w[0] += vxx; w[1] += vyy; w[2] += vzz; w[3] += vxy; w[4] += vxz; w[5] += vyz;
+        double *a = vdamp[i2];
+        a[0] += vxx; a[1] += vyy; a[2] += vzz; a[3] += vxy; a[4] += vxz; a[5] += vyz;
       }
     }
+    if (delay >= 0.0) process_broken(n, i1, i2, r, dr, 0, delay);
   }
   flush();
 }
@@ -295,7 +317,8 @@ void BondKelvinBreak::cut_bond(int n)
    newton_bond on, the owner of the lower ID with it off).
 ------------------------------------------------------------------------- */
 
-void BondKelvinBreak::process_broken(int n, int i1, int i2, double r, double dr, int cut)
+void BondKelvinBreak::process_broken(int n, int i1, int i2, double r, double dr, int cut,
+                                     double delay)
 {
   int **bondlist = neighbor->bondlist;
   const int type = bondlist[n][2];
@@ -324,7 +347,9 @@ void BondKelvinBreak::process_broken(int n, int i1, int i2, double r, double dr,
   // last force for one half kick only, i.e. the spring did work for half of the last
   // step: the energy that leaves is the mean of U at the last two evaluations,
   // U(r) - K dr (dr/dt) dt/2 to second order, with dr/dt = n.(v_i - v_j) at the
-  // half step.  A bond broken in setup had done no work: U(r).  The dashpot's last
+  // half step.  With the sub-step crossing the bond acted until the crossing, a time
+  // delay before now: U(r) - K dr (dr/dt) delay, i.e. U at the crossing.  A bond
+  // broken in setup had done no work: U(r).  The dashpot's last
   // evaluation drove two half kicks but the books assumed a next evaluation would
   // close it (FixKelvinBreakAccounts::setup_pre_force): what it still owes goes on now.
   double **x = atom->x;
@@ -337,7 +362,7 @@ void BondKelvinBreak::process_broken(int n, int i1, int i2, double r, double dr,
     for (int c = 0; c < 3; c++) vn += (x[i1][c] - x[i2][c]) * (v[i1][c] - v[i2][c]);
     vn /= r;
     const double h = update->dt;
-    ub -= 0.5 * k[type] * dr * vn * h;
+    ub -= k[type] * dr * vn * (delay >= 0.0 ? delay : 0.5 * h);
     qb = KelvinScheme::dashpot_owed_at_break(stage) * eta0[type] * vn * vn * h;
   }
 
@@ -356,6 +381,7 @@ void BondKelvinBreak::process_broken(int n, int i1, int i2, double r, double dr,
   rec.dr = dr;
   rec.energy = ub;
   rec.heat = qb;
+  rec.delay = delay >= 0.0 ? delay : 0.0;
   for (auto l : listeners) l->bond_broken(rec);
 }
 
@@ -374,7 +400,7 @@ void BondKelvinBreak::allocate()
 }
 
 /* ----------------------------------------------------------------------
-   bond_style kelvin/break [break both|tension|off] [virial total|elastic]
+   bond_style kelvin/break [break both|tension|off] [virial total|elastic] [substep yes|no]
 ------------------------------------------------------------------------- */
 
 void BondKelvinBreak::settings(int narg, char **arg)
@@ -401,9 +427,19 @@ void BondKelvinBreak::settings(int narg, char **arg)
         error->all(FLERR, "Bond style kelvin/break: virial = {} is not allowed; use total or elastic",
                    arg[iarg + 1]);
       iarg += 2;
+    } else if (strcmp(arg[iarg], "substep") == 0) {
+      if (iarg + 1 >= narg)
+        error->all(FLERR, "Bond style kelvin/break: keyword substep needs a value: yes or no");
+      if (strcmp(arg[iarg + 1], "yes") == 0) substep = 1;
+      else if (strcmp(arg[iarg + 1], "no") == 0) substep = 0;
+      else
+        error->all(FLERR, "Bond style kelvin/break: substep = {} is not allowed; use yes or no",
+                   arg[iarg + 1]);
+      iarg += 2;
     } else {
       error->all(FLERR,
-                 "Bond style kelvin/break: unknown keyword {}; allowed keywords are break and virial",
+                 "Bond style kelvin/break: unknown keyword {}; allowed keywords are break, "
+                 "virial and substep",
                  arg[iarg]);
     }
   }
@@ -506,6 +542,7 @@ void BondKelvinBreak::write_restart(FILE *fp)
   const int n = atom->nbondtypes;
   fwrite(&break_mode, sizeof(int), 1, fp);
   fwrite(&virial_elastic, sizeof(int), 1, fp);
+  fwrite(&substep, sizeof(int), 1, fp);
   fwrite(&k[1], sizeof(double), n, fp);
   fwrite(&r0[1], sizeof(double), n, fp);
   fwrite(&eta0[1], sizeof(double), n, fp);
@@ -521,6 +558,7 @@ void BondKelvinBreak::read_restart(FILE *fp)
   if (comm->me == 0) {
     utils::sfread(FLERR, &break_mode, sizeof(int), 1, fp, nullptr, error);
     utils::sfread(FLERR, &virial_elastic, sizeof(int), 1, fp, nullptr, error);
+    utils::sfread(FLERR, &substep, sizeof(int), 1, fp, nullptr, error);
     utils::sfread(FLERR, &k[1], sizeof(double), n, fp, nullptr, error);
     utils::sfread(FLERR, &r0[1], sizeof(double), n, fp, nullptr, error);
     utils::sfread(FLERR, &eta0[1], sizeof(double), n, fp, nullptr, error);
@@ -528,6 +566,7 @@ void BondKelvinBreak::read_restart(FILE *fp)
   }
   MPI_Bcast(&break_mode, 1, MPI_INT, 0, world);
   MPI_Bcast(&virial_elastic, 1, MPI_INT, 0, world);
+  MPI_Bcast(&substep, 1, MPI_INT, 0, world);
   MPI_Bcast(&k[1], n, MPI_DOUBLE, 0, world);
   MPI_Bcast(&r0[1], n, MPI_DOUBLE, 0, world);
   MPI_Bcast(&eta0[1], n, MPI_DOUBLE, 0, world);

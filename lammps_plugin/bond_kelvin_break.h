@@ -58,6 +58,7 @@ class BondKelvinBreak : public Bond {
  protected:
   int break_mode;        // BREAK_OFF, BREAK_BOTH or BREAK_TENSION
   int virial_elastic;    // 1: virial/stress from the spring force only
+  int substep;           // 1: a bond acts for the part of its last step before the crossing
   int damp_virial_request;
   double **vdamp;        // per-atom damping virial (xx yy zz xy xz yz)
   int nmax_vdamp;
@@ -70,7 +71,8 @@ class BondKelvinBreak : public Bond {
 
   void allocate();
   // the one break hook: remove bond n for good and tell every listener
-  void process_broken(int n, int i1, int i2, double r, double dr, int cut);
+  // delay: time from the threshold crossing to this evaluation (substep), < 0 if unknown
+  void process_broken(int n, int i1, int i2, double r, double dr, int cut, double delay = -1.0);
   template <int EVFLAG, int NEWTON_BOND, int VDAMP, int TWO_D> void eval();
   void watch_stretch();
 };

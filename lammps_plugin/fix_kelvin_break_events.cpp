@@ -108,7 +108,9 @@ void FixKelvinBreakEvents::bond_broken(const KelvinBreakRecord &b)
   const int i1 = atom->map(id1), i2 = atom->map(id2);
   if (i1 >= 0 && !(mask[i1] & groupbit)) return;
   if (i2 >= 0 && !(mask[i2] & groupbit)) return;
-  const double time = update->atime + (update->ntimestep - update->atimestep) * update->dt;
+  // the time of the crossing (bond_style kelvin/break substep yes), else of the step
+  const double time =
+      update->atime + (update->ntimestep - update->atimestep) * update->dt - b.delay;
   const double row[NFIELDS] = {(double) update->ntimestep,
                                time,
                                (double) id1,

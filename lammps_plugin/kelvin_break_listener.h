@@ -28,6 +28,7 @@ struct KelvinBreakRecord {
   double dr;              // stretch r - r0 at the break
   double energy;          // elastic energy that leaves with the bond (books)
   double heat;            // dashpot work of its last evaluation not booked yet (books)
+  double delay;           // time since it crossed its threshold (substep yes), else 0
 };
 
 class KelvinBreakListener {

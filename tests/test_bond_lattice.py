@@ -188,10 +188,12 @@ def test_bad_bond_coeff(lmp, tmp_path, coeffs, message):
 
 
 @pytest.mark.parametrize("args,message", [
-    ("foo", "unknown keyword foo; allowed keywords are break and virial"),
+    ("foo", "unknown keyword foo; allowed keywords are break, virial and substep"),
     ("break sometimes", "break = sometimes is not allowed; use both, tension or off"),
     ("virial partial", "virial = partial is not allowed; use total or elastic"),
     ("break", "keyword break needs a value"),
+    ("substep maybe", "substep = maybe is not allowed; use yes or no"),
+    ("break both substep", "keyword substep needs a value: yes or no"),
 ])
 def test_bad_bond_style_keywords(lmp, tmp_path, args, message):
     lattice_deck(lmp, tmp_path)

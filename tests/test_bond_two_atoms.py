@@ -135,3 +135,57 @@ def test_tension_only_keyword_keeps_compressed_bond(lmp, tmp_path):
 def test_break_off_keyword(lmp, tmp_path):
     f1, nbroken = pull(lmp, tmp_path, 1.3e-3, style_args="break off", eta0=0.0)
     assert nbroken == 0 and f1[-1] > 0.11
+
+
+def fling(lmp, tmp_path, dt, style_args, V=0.5, K=1.0, uth=0.1):
+    """Two free atoms, atom 2 launched away from atom 1 at V (eta0 = 0): atom 1's velocity
+    after the bond broke, the books' total energy and the broken-bond energy, the event."""
+    setup_two(lmp, tmp_path, 1.0, K, 0.0, uth=uth, style_args=style_args, dt=dt)
+    lmp.command(f"fix ev all kelvin/break/events 1 {tmp_path / 'events.txt'}")
+    lmp.command("group a2 id 2")
+    lmp.command(f"velocity a2 set {V} 0 0")
+    lmp.command("fix nve all nve")
+    energy_thermo(lmp)
+    lmp.command(f"run {int(round(0.6 / dt))} post no")
+    v1 = float(lmp.numpy.extract_atom("v")[0, 0])
+    return v1, total_energy(lmp), books(lmp), read_events(tmp_path / "events.txt")
+
+
+def exact_fling(V=0.5, K=1.0, uth=0.1, m=1.0):
+    """Relative coordinate xi = (V/w) sin(w t), w = sqrt(2K/m): the bond breaks at
+    t_c = asin(u_th w / V) / w; atom 1 then moves at (V/2)(1 - cos(w t_c))."""
+    w = np.sqrt(2 * K / m)
+    tc = np.arcsin(uth * w / V) / w
+    return tc, 0.5 * V * (1 - np.cos(w * tc))
+
+
+DTS = (0.013, 0.017, 0.023, 0.031, 0.037)
+
+
+def test_substep_ends_the_bond_impulse_at_the_crossing(lmp, tmp_path):
+    """Without substep the impulse ends at the first step past u_th: an error of order dt
+    in atom 1's final velocity that jumps with the crossing's phase in the step (0.06-7 %
+    here); with substep it ends at the crossing inside the step: second order (measured
+    below 7 dt^2 relative at these dt, from 0.0025 to 0.04 below 21 dt^2), the books
+    still close, and the event's time is the crossing's."""
+    tc, v1_exact = exact_fling()
+    E0 = 0.5 * 0.5 ** 2
+    plain, sub = [], []
+    for k, dt in enumerate(DTS):
+        for style, out in (("", plain), ("substep yes", sub)):
+            lmp.command("clear")
+            d = tmp_path / f"{k}{bool(style)}"
+            d.mkdir()
+            v1, etot, kb, ev = fling(lmp, d, dt, style)
+            assert len(ev) == 1 and kb[2] == 1
+            out.append((v1, etot, kb[1], ev[0][1]))
+    dts = np.array(DTS)
+    err_plain = np.array([abs(p[0] - v1_exact) for p in plain]) / v1_exact
+    err_sub = np.array([abs(s[0] - v1_exact) for s in sub]) / v1_exact
+    assert err_plain.max() > 0.05
+    assert np.all(err_sub < 25 * dts ** 2) and err_sub.sum() < 0.1 * err_plain.sum()
+    for (v1, etot, ebr, t_ev), dt in zip(sub, DTS):
+        assert etot == pytest.approx(E0, rel=1e-4)
+        # the energy that left is U at the crossing, K u_th^2 / 2
+        assert ebr == pytest.approx(0.5 * 0.1 ** 2, rel=25 * dt ** 2)
+        assert abs(t_ev - tc) < 0.01 * dt

@@ -67,7 +67,11 @@ def _add_param_flags(p: argparse.ArgumentParser) -> None:
         kind = _field_type(f)
         default = f.default
         if kind is bool:
-            p.add_argument(flag, dest=f.name, action="store_true", help=meta["help"])
+            # a switch that is on by default gets its --no- form too
+            p.add_argument(flag, dest=f.name, default=default, help=meta["help"] +
+                           (" (default on; --no-" + flag[2:] + " switches it off)" if default
+                            else ""),
+                           action=argparse.BooleanOptionalAction if default else "store_true")
             continue
         shown = "none" if default is None else default
         kw = {"choices": meta["choices"]} if "choices" in meta else {}
@@ -250,6 +254,9 @@ def _add_steady_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--ranks-per-run", type=int, default=1, metavar="K")
     p.add_argument("--mode", choices=("auto", "serial", "mpi"), default="auto")
     p.add_argument("--retry-failed", action="store_true")
+    p.add_argument("--theory", action=argparse.BooleanOptionalAction, default=True,
+                   help="draw the exact linear steady state (dashed branches and v_c, "
+                        "docs/steady_state.md) in steady.png (default on)")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress line")
 
 
@@ -262,7 +269,7 @@ def _steady_main(args) -> int:
                               advance_widths=args.advance_widths, dt=args.dt)
         curves = run_steady(params, args.output, ranks_per_run=args.ranks_per_run,
                             progress=not args.quiet, mode=args.mode,
-                            retry_failed=args.retry_failed)
+                            retry_failed=args.retry_failed, draw_theory=args.theory)
     except (ValueError, SweepError, RunDirError) as exc:
         _say(f"viscocrack steady: {exc}")
         return 2

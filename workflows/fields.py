@@ -176,7 +176,8 @@ def analyze_fields(run_dir, *, frame="half", bin_size: float = 1.0, r_band=(3.0,
 
     track = tip_track(events, axis="y")
     sf = StressField(u, events=events, tip=track if len(track) else None, K=K, eta0=eta0,
-                     bin_size=bin_size, r_band=r_band, r_star=r_star)
+                     bin_size=bin_size, r_band=r_band, r_star=r_star,
+                     store_atoms=False)  # the report uses the grids only: no per-frame atom arrays
     sf.run()
     R = sf.results
     nf = len(R.time)

@@ -117,6 +117,10 @@ class CrackParams:
         Node columns held by each grip.
     break_mode : str
         "both" (|r - r0| > u_th, the paper's rule) or "tension".
+    substep : bool
+        A bond that crosses u_th within a step acts until the crossing (bond style
+        keyword ``substep yes``; velocity Verlet): break times are no longer rounded
+        up to the step, which otherwise locks a steady crack's period to whole steps.
     thermo_every, dump_every, events_every, restart_every : int
         Output cadences [steps]; dump_every = 0 writes no atom dumps.
     dt_force : bool
@@ -176,6 +180,8 @@ class CrackParams:
     grip_columns: int = _f(1, None, "node columns held by each grip")
     break_mode: str = _f("both", "break", "both (|r - r0| > u_th) or tension",
                          choices=("both", "tension"), cli="--break")
+    substep: bool = _f(True, "substep", "a bond crossing u_th within a step acts until the "
+                                         "crossing (velocity Verlet)")
     thermo_every: int = _f(200, "thermo_every", "thermo output every this many steps")
     dump_every: int = _f(2000, "dump_every", "atom dump every this many steps, 0 for none")
     events_every: int = _f(200, "events_every", "flush the event file every this many steps")
@@ -260,6 +266,7 @@ class CrackParams:
             set_(name, as_int(o, name, getattr(self, name), 1, MAX_EVERY))
         set_("dump_every", as_int(o, "dump_every", self.dump_every, 0, MAX_EVERY))
         require(o, "dt_force", self.dt_force, isinstance(self.dt_force, bool), "True or False")
+        require(o, "substep", self.substep, isinstance(self.substep, bool), "True or False")
         set_("noise_xi", as_float(o, "noise_xi", self.noise_xi, 0.0))
         set_("noise_T", as_float(o, "noise_T", self.noise_T, 0.0))
         # an rms random force of a spring stretched by a (K a) per step is already far

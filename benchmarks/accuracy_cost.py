@@ -1,0 +1,182 @@
+"""The terminal velocity to 0.1 % for the cost of the default run: breaking at the
+crossing (``substep yes``) against breaking at the step (``substep no``), in the moving
+window, with Richardson extrapolation in dt (issue 16, part 2).
+
+Sweeps (resumable; a rerun only draws): ``benchmarks/sweeps/accuracy_dt.toml`` (step
+breaking, dt = 0.2 ... 0.00625, advance 600 a), ``accuracy_cost.toml`` (step breaking,
+dt = 0.1, 0.05, advance 100 ... 400 a), ``accuracy_substep.toml`` (crossing breaking,
+dt = 0.1 ... 0.0125 at advance 400 a and dt = 0.1, 0.05 at 200 a) and
+``accuracy_default.toml`` (the default run, ``viscocrack run``'s 50 x 275 strip,
+both ways): the cost to beat.  Scene: W = 50, eta0 = 1, strain 0.035, window 168 a.
+
+The reference is the first-order Richardson limit ``2 v(dt/2) - v(dt)`` of the two
+finest crossing runs; its uncertainty is stated as its distance from the finest
+step-breaking run and from the Richardson limit of the next-coarser pair.
+
+Writes ``benchmarks/ACCURACY_COST.md`` and ``benchmarks/accuracy_cost.png``.
+Run:  python benchmarks/accuracy_cost.py [--plot-only] [-o runs/bench-accuracy]
+"""
+
+from __future__ import annotations
+
+import argparse
+import pathlib
+
+import numpy as np
+
+from viscocrack.analysis.files import atomic_savefig, write_json
+from viscocrack.workflows.sweep import read_table, run_sweep
+
+HERE = pathlib.Path(__file__).resolve().parent
+SWEEPS = ("accuracy_dt", "accuracy_cost", "accuracy_substep", "accuracy_default")
+TOL = 1e-3  # the issue's target: 0.1 % of the converged terminal velocity
+
+
+def _rows(t: dict, sweep: str) -> list[dict]:
+    rows = []
+    for i in np.flatnonzero(t["status"] == "finished"):
+        sub = t["substep"][i] if "substep" in t else None
+        rows.append({"sweep": sweep,
+                     "method": "crossing" if sub in (True, "True", 1, "1") or
+                     (sub is None and sweep in ("accuracy_substep",)) else "step",
+                     "window": float(t["window"][i]) if "window" in t else 0.0,
+                     "dt": float(t["dt"][i]), "advance": float(t["advance"][i]) if "advance" in t else 0.0,
+                     "v": float(t["terminal_velocity_cR"][i]),
+                     "v_err": float(t["terminal_velocity_err_cR"][i]),
+                     "wall": float(t["wall_time_s"][i]),
+                     "residual": float(t["energy_balance_residual"][i])})
+    return rows
+
+
+def richardson(coarse: dict, fine: dict) -> dict:
+    """First-order extrapolation in dt of two runs at dt and dt/2 (same scene, advance):
+    ``v = 2 v(dt/2) - v(dt)``; the cost is that of both runs."""
+    if not np.isclose(coarse["dt"], 2 * fine["dt"]):
+        raise ValueError(f"richardson needs dt and dt/2; got {coarse['dt']} and {fine['dt']}")
+    return {**fine, "method": "crossing + Richardson" if fine["method"] == "crossing"
+            else "step + Richardson", "dt": coarse["dt"],
+            "v": 2 * fine["v"] - coarse["v"], "v_err": float(np.hypot(2 * fine["v_err"], coarse["v_err"])),
+            "wall": coarse["wall"] + fine["wall"], "residual": max(coarse["residual"], fine["residual"]),
+            "pair": (coarse["dt"], fine["dt"])}
+
+
+def analyse(out: pathlib.Path) -> dict:
+    rows = []
+    for s in SWEEPS:
+        p = out / s / "table.csv"
+        if p.is_file():
+            rows += _rows(read_table(p), s)
+    win = [r for r in rows if r["window"] > 0]
+    cross = sorted([r for r in win if r["method"] == "crossing" and r["advance"] == 400.0],
+                   key=lambda r: r["dt"])
+    if len(cross) < 3:
+        raise SystemExit("accuracy_cost: the crossing runs at advance 400 a are missing "
+                         f"(found {len(cross)}); run without --plot-only")
+    ref = richardson(cross[1], cross[0])
+    ref_next = richardson(cross[2], cross[1])
+    step_fine = min((r for r in win if r["method"] == "step"), key=lambda r: r["dt"])
+    unc = max(abs(ref_next["v"] - ref["v"]), abs(step_fine["v"] - ref["v"]))
+    extra = []
+    for adv in sorted({r["advance"] for r in win}):
+        for m in ("crossing", "step"):
+            sel = {r["dt"]: r for r in win if r["method"] == m and r["advance"] == adv}
+            for dt in sorted(sel):
+                if 2 * dt in sel and dt >= 0.05:
+                    extra.append(richardson(sel[2 * dt], sel[dt]))
+    for r in rows + extra:
+        r["error"] = abs(r["v"] / ref["v"] - 1.0)
+    default = [r for r in rows if r["sweep"] == "accuracy_default"]
+    return {"reference": ref["v"], "reference_uncertainty": unc, "reference_pair": ref["pair"],
+            "rows": rows, "richardson": extra, "default": default}
+
+
+def plot(res: dict, path: pathlib.Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6.8, 4.6))
+    win = [r for r in res["rows"] if r["window"] > 0]
+    styles = {"step": ("C0", "o"), "crossing": ("C1", "s"),
+              "step + Richardson": ("C0", "^"), "crossing + Richardson": ("C3", "D")}
+    for m, (col, mk) in styles.items():
+        sel = [r for r in win + res["richardson"] if r["method"] == m]
+        if not sel:
+            continue
+        ax.loglog([r["wall"] for r in sel], [max(r["error"], 1e-6) for r in sel], mk, color=col,
+                  mfc="none" if "Richardson" not in m else col, label=f"window, {m}")
+        for r in sel:
+            ax.annotate(f"{r['dt']:g}/{r['advance']:g}", (r["wall"], max(r["error"], 1e-6)),
+                        fontsize=6, textcoords="offset points", xytext=(3, 2))
+    for r in res["default"]:
+        ax.axvline(r["wall"], color="k" if r["method"] == "step" else "0.5", ls=":", lw=0.8)
+        ax.plot(r["wall"], max(r["error"], 1e-6), "kx",
+                label=f"default run (50 x 275, dt {r['dt']:g}, {r['method']})")
+    ax.axhline(TOL, color="k", lw=0.8)
+    ax.axhspan(1e-6, res["reference_uncertainty"] / res["reference"], color="0.9",
+               label="reference uncertainty")
+    ax.set_xlabel("wall time [s] (one core, shared machine)")
+    ax.set_ylabel("|v / v_ref - 1|")
+    ax.set_title(f"W 50, eta0 1, strain 0.035; v_ref = {res['reference']:.5f} c_R "
+                 "(labels dt / advance)", fontsize=8)
+    ax.legend(fontsize=6, loc="lower left")
+    ax.grid(True, which="both", lw=0.3)
+    fig.tight_layout()
+    atomic_savefig(fig, path)
+    plt.close(fig)
+
+
+def markdown(res: dict) -> str:
+    ref, unc = res["reference"], res["reference_uncertainty"]
+    lines = ["# The terminal velocity against its cost: breaking at the crossing", "",
+             "Generated by `benchmarks/accuracy_cost.py` from `benchmarks/sweeps/accuracy_*.toml`.",
+             f"Reference v_ref = {ref:.5f} c_R: the Richardson limit of the crossing runs at dt = "
+             f"{res['reference_pair'][0]:g} and {res['reference_pair'][1]:g}; uncertainty "
+             f"{unc:.1e} c_R ({100 * unc / ref:.3f} %: its distance from the next-coarser pair's "
+             "limit and from the finest step-breaking run). Each run's own estimator "
+             "uncertainty (`terminal_velocity_err_cR`) is given beside it.", "",
+             "![accuracy against cost](accuracy_cost.png)", "",
+             "| method | window | dt | advance [a] | v [c_R] | estimator err | error | wall [s] | "
+             "energy residual |", "|---|---|---|---|---|---|---|---|---|"]
+    allrows = sorted(res["rows"] + res["richardson"],
+                     key=lambda r: (r["window"] == 0, r["method"], r["advance"], -r["dt"]))
+    for r in allrows:
+        dt = f"{r['pair'][0]:g} + {r['pair'][1]:g}" if "pair" in r else f"{r['dt']:g}"
+        lines.append(f"| {r['method']} | {r['window'] or 'full strip'} | {dt} | {r['advance']:g} | "
+                     f"{r['v']:.6f} | {r['v_err']:.1e} | {100 * r['error']:.3f} % | {r['wall']:.1f} | "
+                     f"{r['residual']:.1e} |")
+    ok = [r for r in allrows if r["error"] <= TOL and r["residual"] <= 1e-3]
+    best = min(ok, key=lambda r: r["wall"]) if ok else None
+    default = [r for r in res["default"] if r["method"] == "step"]
+    lines += [""]
+    if best:
+        lines.append(f"Cheapest within {100 * TOL:g} % with books to 1e-3: **{best['method']}, "
+                     f"dt {best.get('pair', best['dt'])}, advance {best['advance']:g} a, "
+                     f"{best['wall']:.1f} s**" +
+                     (f" against {default[0]['wall']:.1f} s for the default run "
+                      f"(ratio {best['wall'] / default[0]['wall']:.2f})." if default else "."))
+    else:
+        lines.append(f"No run here is within {100 * TOL:g} % with its books closed to 1e-3.")
+    return "\n".join(lines) + "\n"
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("-o", "--output", default="runs/bench-accuracy")
+    ap.add_argument("--plot-only", action="store_true")
+    args = ap.parse_args(argv)
+    out = pathlib.Path(args.output)
+    if not args.plot_only:
+        for s in SWEEPS:
+            run_sweep(HERE / "sweeps" / f"{s}.toml", output=out / s, progress=True)
+    res = analyse(out)
+    write_json(HERE / "accuracy_cost.json", {k: v for k, v in res.items()})
+    plot(res, HERE / "accuracy_cost.png")
+    (HERE / "ACCURACY_COST.md").write_text(markdown(res))
+    print((HERE / "ACCURACY_COST.md").read_text())
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
