@@ -5,7 +5,7 @@ window, with Richardson extrapolation in dt (issue 16, part 2).
 Sweeps (resumable; a rerun only draws): ``benchmarks/sweeps/accuracy_dt.toml`` (step
 breaking, dt = 0.2 ... 0.00625, advance 600 a), ``accuracy_cost.toml`` (step breaking,
 dt = 0.1, 0.05, advance 100 ... 400 a), ``accuracy_substep.toml`` (crossing breaking,
-dt = 0.1 ... 0.0125 at advance 400 a and dt = 0.1, 0.05 at 200 a) and
+dt = 0.1 ... 0.0125 at advance 400 a and dt = 0.1 ... 0.025 at 200 a) and
 ``accuracy_default.toml`` (the default run, ``viscocrack run``'s 50 x 275 strip,
 both ways): the cost to beat.  Scene: W = 50, eta0 = 1, strain 0.035, window 168 a.
 
@@ -63,7 +63,7 @@ def richardson(coarse: dict, fine: dict) -> dict:
 def analyse(out: pathlib.Path) -> dict:
     rows = []
     for s in SWEEPS:
-        p = out / s / "table.csv"
+        p = out / s / "table.h5"
         if p.is_file():
             rows += _rows(read_table(p), s)
     win = [r for r in rows if r["window"] > 0]
@@ -81,7 +81,7 @@ def analyse(out: pathlib.Path) -> dict:
         for m in ("crossing", "step"):
             sel = {r["dt"]: r for r in win if r["method"] == m and r["advance"] == adv}
             for dt in sorted(sel):
-                if 2 * dt in sel and dt >= 0.05:
+                if 2 * dt in sel and dt >= 0.025:
                     extra.append(richardson(sel[2 * dt], sel[dt]))
     for r in rows + extra:
         r["error"] = abs(r["v"] / ref["v"] - 1.0)
@@ -111,8 +111,11 @@ def plot(res: dict, path: pathlib.Path) -> None:
                         fontsize=6, textcoords="offset points", xytext=(3, 2))
     for r in res["default"]:
         ax.axvline(r["wall"], color="k" if r["method"] == "step" else "0.5", ls=":", lw=0.8)
-        ax.plot(r["wall"], max(r["error"], 1e-6), "kx",
-                label=f"default run (50 x 275, dt {r['dt']:g}, {r['method']})")
+        # its own estimator uncertainty (the short strip's fit) as the upper bar
+        ax.errorbar(r["wall"], max(r["error"], 1e-6), yerr=[[0.0], [r["v_err"] / res["reference"]]],
+                    fmt="kx", capsize=3, lw=0.8,
+                    label=f"default run (50 x 275, dt {r['dt']:g}, {r['method']}) "
+                          "+ its estimator uncertainty")
     ax.axhline(TOL, color="k", lw=0.8)
     ax.axhspan(1e-6, res["reference_uncertainty"] / res["reference"], color="0.9",
                label="reference uncertainty")
@@ -146,7 +149,10 @@ def markdown(res: dict) -> str:
         lines.append(f"| {r['method']} | {r['window'] or 'full strip'} | {dt} | {r['advance']:g} | "
                      f"{r['v']:.6f} | {r['v_err']:.1e} | {100 * r['error']:.3f} % | {r['wall']:.1f} | "
                      f"{r['residual']:.1e} |")
-    ok = [r for r in allrows if r["error"] <= TOL and r["residual"] <= 1e-3]
+    # a run counts only if its own estimator resolves the tolerance (the default run's
+    # short strip does not: its terminal-velocity fit is uncertain to ~0.5 %)
+    ok = [r for r in allrows if r["error"] <= TOL and r["residual"] <= 1e-3
+          and r["v_err"] <= 0.5 * TOL * ref]
     best = min(ok, key=lambda r: r["wall"]) if ok else None
     default = [r for r in res["default"] if r["method"] == "step"]
     lines += [""]
@@ -158,6 +164,9 @@ def markdown(res: dict) -> str:
                       f"(ratio {best['wall'] / default[0]['wall']:.2f})." if default else "."))
     else:
         lines.append(f"No run here is within {100 * TOL:g} % with its books closed to 1e-3.")
+    lines += ["", "A run counts when its error is within the tolerance, its estimator uncertainty "
+              "below half of it and its energy residual (for a Richardson pair: the larger of "
+              "the two runs') within 1e-3."]
     return "\n".join(lines) + "\n"
 
 

@@ -63,6 +63,13 @@ def test_sweep_files_load_and_quick_is_smaller():
         assert max(m.params.L for m in quick.members) < min(m.params.L for m in full.members)
 
 
+def test_onset_sweep_file_loads_and_has_no_quick_variant():
+    s = load_sweep(rp.sweep_file("onset", quick=True))
+    assert s.name == "repro_onset" and not [m for m in s.members if m.error]
+    assert {m.params.W for m in s.members} == {50, 100}
+    assert all(m.params.held_columns == 3 for m in s.members)
+
+
 def test_cli_wiring():
     args = cli.build_parser().parse_args(["reproduce", "--quick", "-o", "x", "--figures",
                                           "velos"])
@@ -174,3 +181,37 @@ def test_noise_cotterell_rice_without_dumps_says_why(tmp_path, capsys):
     assert (out / "noise.png").stat().st_size > 1000 and not (out / "noise_cr.png").exists()
     cr = json.loads((out / "numbers.json").read_text())["noise_cr"]
     assert cr["figure"] is None and cr["members"] == [] and cr["message"] in said
+
+
+def test_onset_figure_splits_geometries_and_counts_noise(tmp_path, monkeypatch):
+    """The onset figure (``--figures onset``) on a tiny real sweep: the windowed, the
+    full-strip and the noisy members are kept apart (a noisy run in the noise-free
+    curve, or a full strip in the window's, would change the counts), the noise table
+    counts every realisation, and the figure is drawn."""
+    from viscocrack.workflows.reproduce import onset as ro
+
+    sweep = tmp_path / "repro_onset_tiny.toml"
+    sweep.write_text('[sweep]\nname = "repro_onset_tiny"\n[base]\nW = 12\neta0 = 1.0\n'
+                     'held_columns = 1\ndump_every = 0\nseed_release = 2.0\n'
+                     '[[grid]]\nwindow = [40.0]\nadvance = [40.0]\ntmax = [400.0]\n'
+                     'strain = [0.07, 0.08]\n'
+                     '[[grid]]\nL = [30]\ntmax = [300.0]\nstrain = [0.07]\n'
+                     '[[grid]]\nwindow = [40.0]\nadvance = [40.0]\ntmax = [400.0]\n'
+                     'strain = [0.07]\nnoise_xi = [1e-6]\nnoise_seed = [20001, 20002]\n')
+    folder = run_sweep(sweep, progress=False, output=tmp_path / "repro_onset_tiny")
+    t = rd._read(folder)
+    assert (t["status"] == "finished").all()
+    res = ro.onset_data(t, with_theory=False)
+    geo = res["geometries"]
+    assert sorted(geo) == ["W12 L30", "W12 window"]
+    assert [len(r["runs"]) for r in geo["W12 window"]] == [2]
+    assert [len(r["runs"]) for r in geo["W12 L30"]] == [1]
+    assert [(n["runs"], n["noise_xi"], sorted(n["seeds"])) for n in res["noise"]] == \
+        [(2, 1e-6, [20001, 20002])]
+    noisy = t["noise_xi"] > 0
+    assert res["noise"][0]["branched"] == int(t["branched"][noisy].astype(bool).sum())
+    # the steady-state theory's v_c is tested in test_steady_theory.py; not here
+    monkeypatch.setattr(ro, "theory_onsets", lambda etas, Ws=(): {})
+    nums = rp.make_figures({"onset": folder}, tmp_path / "figs", tag="test")
+    assert (tmp_path / "figs" / "onset.png").stat().st_size > 1000
+    assert set(nums["onset"]["geometries"]) == {"W12 L30", "W12 window"}

@@ -27,7 +27,7 @@ from .demo import DemoParams, run_demo
 from .lattice import build_strip
 from .params import CrackParams, default_window
 from .report import write_report
-from .reproduce import FIGURES, make_figures, run_reproduction, sweep_file
+from .reproduce import EXTRA_FIGURES, FIGURES, make_figures, run_reproduction, sweep_file
 from .rundir import RunDirError, check_output_dir, make_output_dir
 from .run import RunFailed, resume_crack, run_crack
 from .steady import SteadyParams, run_steady
@@ -178,7 +178,8 @@ def _add_reproduce_arguments(p: argparse.ArgumentParser) -> None:
                    help="output folder (default runs/reproduce or runs/reproduce-quick)")
     p.add_argument("--figures", default=",".join(FIGURES),
                    help=f"comma-separated subset of {','.join(FIGURES)} (noise draws "
-                        "noise.png and noise_cr.png)")
+                        f"noise.png and noise_cr.png), or the extra {','.join(EXTRA_FIGURES)} "
+                        "(the branching onset with held grips; hours on 2 cores)")
     p.add_argument("--ranks-per-run", type=int, default=1, metavar="K")
     p.add_argument("--retry-failed", action="store_true")
     p.add_argument("--rerun-stale", action="store_true",
@@ -192,9 +193,10 @@ def _add_reproduce_arguments(p: argparse.ArgumentParser) -> None:
 def _reproduce_main(args) -> int:
     """0 ok, 2 bad arguments or output folder."""
     figs = [f.strip() for f in args.figures.split(",") if f.strip()]
-    bad = [f for f in figs if f not in FIGURES]
+    bad = [f for f in figs if f not in FIGURES + EXTRA_FIGURES]
     if bad:
-        _say(f"viscocrack reproduce: unknown figure(s) {bad}; choose from {FIGURES}")
+        _say(f"viscocrack reproduce: unknown figure(s) {bad}; choose from "
+             f"{FIGURES + EXTRA_FIGURES}")
         return 2
     out = pathlib.Path(args.output or ("runs/reproduce-quick" if args.quick else "runs/reproduce"))
     try:

@@ -34,7 +34,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from viscocrack.analysis import stability, theory
+from viscocrack.analysis import stability, steady_field, steady_theory, theory
 from viscocrack.analysis.checks import as_float, as_int, require
 from viscocrack.analysis.files import atomic_savefig, atomic_write, write_json
 
@@ -142,8 +142,10 @@ def sweep_text(params: SteadyParams, name: str = "steady") -> str:
 
 
 def run_steady(params: SteadyParams, output: str | os.PathLike, *, ranks_per_run: int = 1,
-               progress: bool = True, mode: str = "auto", retry_failed: bool = False) -> dict:
-    """Run (or resume) the forced cracks and write the curves; returns them."""
+               progress: bool = True, mode: str = "auto", retry_failed: bool = False,
+               draw_theory: bool = True) -> dict:
+    """Run (or resume) the forced cracks and write the curves; returns them.  ``draw_theory``:
+    draw the exact branches and v_c (:mod:`~viscocrack.analysis.steady_theory`) too."""
     out = make_output_dir(output, "steady output folder")
     path = out / "steady.toml"
     text = sweep_text(params)
@@ -152,7 +154,7 @@ def run_steady(params: SteadyParams, output: str | os.PathLike, *, ranks_per_run
     folder = run_sweep(path, ranks_per_run, retry_failed, progress, output=out / "members",
                        mode=mode)
     curves = steady_curves(read_table(folder))
-    write_curves(curves, out)
+    write_curves(curves, out, draw_theory=draw_theory)
     return curves
 
 
@@ -228,7 +230,7 @@ def branch_features(v, delta, ratio) -> dict:
             "stable": [float(v[k]), v_c if v_c is not None else float(v[k:][cons[k:]].max())]}
 
 
-def write_curves(curves: dict, out: pathlib.Path) -> None:
+def write_curves(curves: dict, out: pathlib.Path, draw_theory: bool = True) -> None:
     import h5py
 
     def write(p):
@@ -247,12 +249,40 @@ def write_curves(curves: dict, out: pathlib.Path) -> None:
                                       **{k: v.tolist() for k, v in c.items() if k != "features"}}
                                      for (W, eta0), c in curves.items()])
     if curves:
-        plot_steady(curves, out / "steady.png")
+        plot_steady(curves, out / "steady.png", _theory_curves(curves) if draw_theory else None)
+
+
+def _theory_curves(curves: dict) -> dict:
+    """The exact steady branches of the measured ones (analysis.steady_theory), for
+    plot_steady: ``{(W, eta0): {"v", "delta", "v_c"}}``.  v_c (eta0 > 0 only, a few
+    consistency solves of seconds each at W = 50) only where the measured branch reaches
+    or nears its limit (off-line ratio >= 0.95), looked for from 0.2 c_R below it."""
+    out = {}
+    for (W, eta0), c in curves.items():
+        v, r = (np.asarray(c[k], float) for k in ("forced_speed_cR", "forced_ratio_offline"))
+        grid = np.linspace(0.05, 0.95, 10 if eta0 == 0 else 19)
+        try:
+            b = steady_theory.steady_branch(grid, eta0, W)
+            t = {"v": b["v"], "delta": b["delta"], "v_c": None}
+            near = c["features"].get("v_c") or (float(v[np.argmax(r)]) if len(v) and
+                                                np.max(r) >= 0.95 else None)
+            if eta0 > 0 and near is not None:
+                v_from = max(float(b["v"][np.argmin(b["delta"])]), near - 0.2, 0.05)
+                v_max = min(near + 0.1, 0.95)
+                if v_from < v_max:
+                    t["v_c"] = steady_field.side_branch_onset(
+                        eta0, W, v_from=v_from, step=0.1, v_max=v_max, xtol=5e-3)
+        except (RuntimeError, ValueError):
+            continue        # outside the theory (W < 4 or odd, an unhandled kernel index)
+        out[(W, eta0)] = t
+    return out
 
 
 def plot_steady(curves: dict, path, theory_curves: dict | None = None):
     """Delta against v/c_R for every branch, the inconsistent points open, v_c marked;
-    below: the off-line ratio against v/c_R with the limit 1."""
+    below: the off-line ratio against v/c_R with the limit 1.  ``theory_curves``
+    ``{(W, eta0): {"v", "delta", "v_c"}}`` (v in c_R): the exact branches, dashed, and
+    their v_c (dashed vertical lines; the measured v_c dotted)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -274,9 +304,13 @@ def plot_steady(curves: dict, path, theory_curves: dict | None = None):
         if theory_curves and (W, eta0) in theory_curves:
             t = theory_curves[(W, eta0)]
             ax.plot(t["v"], t["delta"], "--", color=col, lw=0.8)
+            if t.get("v_c") is not None:
+                for a in (ax, bx):
+                    a.axvline(t["v_c"], color=col, ls="--", lw=0.6)
     bx.axhline(1.0, color="k", lw=0.8)
     ax.set_ylabel("Delta = sqrt(G / Gamma)")
-    ax.set_title("forced steady cracks: filled self-consistent, open not", fontsize=9)
+    ax.set_title("forced steady cracks: filled self-consistent, open not"
+                 + ("; dashed: exact linear theory" if theory_curves else ""), fontsize=9)
     ax.legend(fontsize=7, ncol=2)
     bx.set_xlabel("v / c_R")
     bx.set_ylabel("max off-line stretch / s*")

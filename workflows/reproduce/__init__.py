@@ -17,6 +17,12 @@ dynamic brittle fracture", from six sweep files (``inputs/sweeps/repro_*.toml``)
 * ``repro_seed``     -- the minimum seed length for self-sustained growth against eta0
   at Delta = 2 (the paper: it decreases with dissipation).
 
+Beyond the paper, on request (``--figures onset``; not in the default set, hours on
+2 cores, no quick variant): ``repro_onset`` -- the branching onset with grips that
+hold, in the moving window at W = 50, on the full 50 x 300 strip and at W = 100, with
+noise below the onset, against the steady state's consistency limit
+(:mod:`~viscocrack.workflows.reproduce.onset`).
+
 ``--quick`` uses the ``repro_*_quick.toml`` variants (shorter strips, fewer points;
 about a quarter of an hour on one core).  Every sweep is resumable: a rerun skips the members
 already finished, so ``viscocrack reproduce`` after a kill only runs what is left and
@@ -45,12 +51,14 @@ from ..rundir import make_output_dir
 from ..sweep import load_sweep, run_sweep
 from .data import (BRANCH_WINDOW, SEED_GROW_MARGIN, _jsonable, _read, branching_data,
                    collapse_data, seed_data, shape_data, velos_data)
+from .onset import onset_data, plot_onset
 from .plots import (PAPER_BRANCH_CR, noise_cr_figure, plot_branching, plot_collapse, plot_seed,
                     plot_shapes, plot_velos)
 
-__all__ = ["FIGURES", "sweep_file", "run_reproduction", "make_figures"]
+__all__ = ["FIGURES", "EXTRA_FIGURES", "sweep_file", "run_reproduction", "make_figures"]
 
 FIGURES = ("velos", "collapse", "inertial", "noise", "branching", "seed")
+EXTRA_FIGURES = ("onset",)  # drawn only when asked for (--figures onset)
 
 
 # ---- files ------------------------------------------------------------------------------
@@ -61,8 +69,10 @@ def _sweeps_dir() -> pathlib.Path:
 
 def sweep_file(figure: str, quick: bool = False, folder: str | os.PathLike | None = None
                ) -> pathlib.Path:
-    """The sweep file of one figure (``repro_<figure>[_quick].toml``)."""
+    """The sweep file of one figure (``repro_<figure>[_quick].toml``; the extra figures
+    have no quick variant)."""
     d = pathlib.Path(folder) if folder is not None else _sweeps_dir()
+    quick = quick and figure not in EXTRA_FIGURES
     return d / f"repro_{figure}{'_quick' if quick else ''}.toml"
 
 
@@ -134,6 +144,10 @@ def make_figures(folders: dict, output, tag: str = "") -> dict:
         recs = seed_data(tables["seed"])
         plot_seed(recs, out / "seed.png", title=f"minimum seed length {tag}")
         numbers["seed"] = {"grow_margin_a": SEED_GROW_MARGIN, "per_eta0": recs}
+    if "onset" in tables:
+        res = onset_data(tables["onset"])
+        plot_onset(res, out / "onset.png", title=f"branching onset, grips held {tag}")
+        numbers["onset"] = res
     (out / "numbers.json").write_text(json.dumps(_jsonable(numbers), indent=1))
     return numbers
 
