@@ -43,7 +43,7 @@ from viscocrack.analysis.checks import as_float, as_int, fail, one_of, require
 
 from .lattice import StripParams
 
-__all__ = ["CrackParams", "DtLimitError", "max_atoms", "deck_fields"]
+__all__ = ["CrackParams", "DtLimitError", "default_window", "max_atoms", "deck_fields"]
 
 _OWNER = "CrackParams"
 #: most time steps a run may ask for (LAMMPS counts steps in 64 bits; this is a
@@ -51,6 +51,13 @@ _OWNER = "CrackParams"
 MAX_STEPS = 10**10
 #: most output steps between two outputs
 MAX_EVERY = 10**9
+
+
+def default_window(W: int) -> float:
+    """The shortest window that keeps a crack's terminal velocity within 0.5 % of the full
+    strip's, measured for W = 25, 50, 100 and eta0 = 0.5 ... 2 (benchmarks/WINDOW.md):
+    3 W_phys + 40 a."""
+    return float(math.ceil(3.0 * float(theory.strip_width(W)) + 40.0))
 
 
 def max_atoms() -> int:
@@ -110,6 +117,10 @@ class CrackParams:
         Node columns held by each grip.
     break_mode : str
         "both" (|r - r0| > u_th, the paper's rule) or "tension".
+    substep : bool
+        A bond that crosses u_th within a step acts until the crossing (bond style
+        keyword ``substep yes``; velocity Verlet): break times are no longer rounded
+        up to the step, which otherwise locks a steady crack's period to whole steps.
     thermo_every, dump_every, events_every, restart_every : int
         Output cadences [steps]; dump_every = 0 writes no atom dumps.
     dt_force : bool
@@ -169,6 +180,8 @@ class CrackParams:
     grip_columns: int = _f(1, None, "node columns held by each grip")
     break_mode: str = _f("both", "break", "both (|r - r0| > u_th) or tension",
                          choices=("both", "tension"), cli="--break")
+    substep: bool = _f(True, "substep", "a bond crossing u_th within a step acts until the "
+                                         "crossing (velocity Verlet)")
     thermo_every: int = _f(200, "thermo_every", "thermo output every this many steps")
     dump_every: int = _f(2000, "dump_every", "atom dump every this many steps, 0 for none")
     events_every: int = _f(200, "events_every", "flush the event file every this many steps")
@@ -180,7 +193,7 @@ class CrackParams:
     noise_kind: str = _f("step", "noise_kind", "step (the paper's, per step) or white",
                          choices=("step", "white"))
     window: float = _f(0.0, None, "moving window of this length along the strip [a]; sets L "
-                                  "(0: the whole strip)")
+                                  "(0: the whole strip; auto: 3 W_phys + 40)", cli_auto=True)
     advance: float = _f(0.0, None, "stop when the crack has advanced this far [a] (0: at the "
                                    "far edge; needed with --window)")
     window_ahead: float | None = _f(None, "window_ahead", "strip the window keeps ahead of the "
@@ -253,6 +266,7 @@ class CrackParams:
             set_(name, as_int(o, name, getattr(self, name), 1, MAX_EVERY))
         set_("dump_every", as_int(o, "dump_every", self.dump_every, 0, MAX_EVERY))
         require(o, "dt_force", self.dt_force, isinstance(self.dt_force, bool), "True or False")
+        require(o, "substep", self.substep, isinstance(self.substep, bool), "True or False")
         set_("noise_xi", as_float(o, "noise_xi", self.noise_xi, 0.0))
         set_("noise_T", as_float(o, "noise_T", self.noise_T, 0.0))
         # an rms random force of a spring stretched by a (K a) per step is already far

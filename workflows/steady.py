@@ -20,7 +20,7 @@ Examples
 --------
 >>> p = SteadyParams(eta0=(1.0,), W=(50,), speeds=(0.3, 0.5))
 >>> m = p.members()
->>> len(m), m[0]["forced"], round(m[0]["seed_speed"] / 0.56302, 3)
+>>> len(m), m[0]["forced"], round(float(m[0]["seed_speed"]) / 0.56302, 3)
 (2, True, 0.3)
 """
 
@@ -34,7 +34,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from viscocrack.analysis import stability, theory
+from viscocrack.analysis import stability, steady_field, steady_theory, theory
 from viscocrack.analysis.checks import as_float, as_int, require
 from viscocrack.analysis.files import atomic_savefig, atomic_write, write_json
 
@@ -142,8 +142,10 @@ def sweep_text(params: SteadyParams, name: str = "steady") -> str:
 
 
 def run_steady(params: SteadyParams, output: str | os.PathLike, *, ranks_per_run: int = 1,
-               progress: bool = True, mode: str = "auto", retry_failed: bool = False) -> dict:
-    """Run (or resume) the forced cracks and write the curves; returns them."""
+               progress: bool = True, mode: str = "auto", retry_failed: bool = False,
+               draw_theory: bool = True) -> dict:
+    """Run (or resume) the forced cracks and write the curves; returns them.  ``draw_theory``:
+    draw the exact branches and v_c (:mod:`~viscocrack.analysis.steady_theory`) too."""
     out = make_output_dir(output, "steady output folder")
     path = out / "steady.toml"
     text = sweep_text(params)
@@ -152,7 +154,7 @@ def run_steady(params: SteadyParams, output: str | os.PathLike, *, ranks_per_run
     folder = run_sweep(path, ranks_per_run, retry_failed, progress, output=out / "members",
                        mode=mode)
     curves = steady_curves(read_table(folder))
-    write_curves(curves, out)
+    write_curves(curves, out, draw_theory=draw_theory)
     return curves
 
 
@@ -182,36 +184,53 @@ def steady_curves(table: dict) -> dict:
 
 
 def branch_features(v, delta, ratio) -> dict:
-    """Trapping threshold, velocity gap, stable part and consistency limit of a branch.
+    """Trapping threshold, velocity gap, stable part and consistency limits of a branch.
 
     ``v`` [c_R] increasing, ``delta`` Delta(v), ``ratio`` the off-line stretch over s*.
-    ``v_c``: where ``ratio`` first reaches 1 (linear interpolation), None if never;
-    ``delta_c`` and ``v_gap``: the minimum of Delta over the consistent points and its
-    velocity (the smallest steady velocity; below it dDelta/dv < 0, unstable);
-    ``stable``: the velocities above v_gap and below v_c.
+
+    - ``delta_c`` and ``v_gap``: the minimum of Delta over the self-consistent points
+      (``ratio < 1``) and its velocity: the smallest steady velocity; below it
+      dDelta/dv < 0 (unstable).  ``gap_resolved`` is False when the minimum is at the
+      slowest point measured (then it is a bound, not a gap).
+    - ``v_c``: the consistency limit above the gap, where ``ratio`` first reaches 1 on
+      the way up from ``v_gap`` (linear interpolation), None if it never does;
+      ``v_lo``: the same on the way down (a slow crack whose off-line bonds are the more
+      stretched ones, as at eta0 = 0), None if the branch is consistent down to its end.
+    - ``stable``: ``[v_gap, v_c]`` (v_c the fastest point measured when None).
+
+    Examples
+    --------
+    >>> f = branch_features([0.1, 0.3, 0.5, 0.7, 0.9], [1.8, 1.4, 1.2, 1.3, 1.5],
+    ...                     [1.2, 0.9, 0.8, 0.9, 1.1])
+    >>> f["delta_c"], f["v_gap"], round(f["v_c"], 3), round(f["v_lo"], 3)
+    (1.2, 0.5, 0.8, 0.233)
     """
     v, delta, ratio = (np.asarray(a, float) for a in (v, delta, ratio))
     ok = np.isfinite(v) & np.isfinite(delta) & np.isfinite(ratio)
     v, delta, ratio = v[ok], delta[ok], ratio[ok]
-    if len(v) == 0:
-        return {"v_c": None, "delta_c": None, "v_gap": None, "stable": [None, None]}
-    v_c = None
-    above = np.flatnonzero(ratio >= 1.0)
-    if above.size:
-        k = int(above[0])
-        v_c = float(v[k]) if k == 0 else float(np.interp(1.0, ratio[k - 1:k + 1], v[k - 1:k + 1]))
+    none = {"v_c": None, "v_lo": None, "delta_c": None, "v_gap": None, "gap_resolved": False,
+            "stable": [None, None]}
     cons = ratio < 1.0
     if not cons.any():
-        return {"v_c": v_c, "delta_c": None, "v_gap": None, "stable": [None, None]}
+        return none
     k = int(np.argmin(np.where(cons, delta, np.inf)))
-    v_gap = float(v[k])
-    return {"v_c": v_c, "delta_c": float(delta[k]), "v_gap": v_gap,
-            # the minimum at the slowest point measured is a bound, not a gap
-            "gap_resolved": bool(k > 0),
-            "stable": [v_gap, v_c if v_c is not None else float(v[cons].max())]}
+
+    def crossing(j_out, j_in):
+        # ratio is < 1 at j_in and >= 1 at j_out, neighbours
+        lo, hi = sorted((j_in, j_out))
+        return float(np.interp(1.0, ratio[lo:hi + 1], v[lo:hi + 1])) if ratio[hi] > ratio[lo] \
+            else float(np.interp(1.0, ratio[lo:hi + 1][::-1], v[lo:hi + 1][::-1]))
+
+    up = np.flatnonzero(~cons[k:])
+    v_c = crossing(k + int(up[0]), k + int(up[0]) - 1) if up.size else None
+    down = np.flatnonzero(~cons[:k])
+    v_lo = crossing(int(down[-1]), int(down[-1]) + 1) if down.size else None
+    return {"v_c": v_c, "v_lo": v_lo, "delta_c": float(delta[k]), "v_gap": float(v[k]),
+            "gap_resolved": bool(k > 0 and (v_lo is None or v[k - 1] > v_lo)),
+            "stable": [float(v[k]), v_c if v_c is not None else float(v[k:][cons[k:]].max())]}
 
 
-def write_curves(curves: dict, out: pathlib.Path) -> None:
+def write_curves(curves: dict, out: pathlib.Path, draw_theory: bool = True) -> None:
     import h5py
 
     def write(p):
@@ -230,12 +249,40 @@ def write_curves(curves: dict, out: pathlib.Path) -> None:
                                       **{k: v.tolist() for k, v in c.items() if k != "features"}}
                                      for (W, eta0), c in curves.items()])
     if curves:
-        plot_steady(curves, out / "steady.png")
+        plot_steady(curves, out / "steady.png", _theory_curves(curves) if draw_theory else None)
+
+
+def _theory_curves(curves: dict) -> dict:
+    """The exact steady branches of the measured ones (analysis.steady_theory), for
+    plot_steady: ``{(W, eta0): {"v", "delta", "v_c"}}``.  v_c (eta0 > 0 only, a few
+    consistency solves of seconds each at W = 50) only where the measured branch reaches
+    or nears its limit (off-line ratio >= 0.95), looked for from 0.2 c_R below it."""
+    out = {}
+    for (W, eta0), c in curves.items():
+        v, r = (np.asarray(c[k], float) for k in ("forced_speed_cR", "forced_ratio_offline"))
+        grid = np.linspace(0.05, 0.95, 10 if eta0 == 0 else 19)
+        try:
+            b = steady_theory.steady_branch(grid, eta0, W)
+            t = {"v": b["v"], "delta": b["delta"], "v_c": None}
+            near = c["features"].get("v_c") or (float(v[np.argmax(r)]) if len(v) and
+                                                np.max(r) >= 0.95 else None)
+            if eta0 > 0 and near is not None:
+                v_from = max(float(b["v"][np.argmin(b["delta"])]), near - 0.2, 0.05)
+                v_max = min(near + 0.1, 0.95)
+                if v_from < v_max:
+                    t["v_c"] = steady_field.side_branch_onset(
+                        eta0, W, v_from=v_from, step=0.1, v_max=v_max, xtol=5e-3)
+        except (RuntimeError, ValueError):
+            continue        # outside the theory (W < 4 or odd, an unhandled kernel index)
+        out[(W, eta0)] = t
+    return out
 
 
 def plot_steady(curves: dict, path, theory_curves: dict | None = None):
     """Delta against v/c_R for every branch, the inconsistent points open, v_c marked;
-    below: the off-line ratio against v/c_R with the limit 1."""
+    below: the off-line ratio against v/c_R with the limit 1.  ``theory_curves``
+    ``{(W, eta0): {"v", "delta", "v_c"}}`` (v in c_R): the exact branches, dashed, and
+    their v_c (dashed vertical lines; the measured v_c dotted)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -257,9 +304,13 @@ def plot_steady(curves: dict, path, theory_curves: dict | None = None):
         if theory_curves and (W, eta0) in theory_curves:
             t = theory_curves[(W, eta0)]
             ax.plot(t["v"], t["delta"], "--", color=col, lw=0.8)
+            if t.get("v_c") is not None:
+                for a in (ax, bx):
+                    a.axvline(t["v_c"], color=col, ls="--", lw=0.6)
     bx.axhline(1.0, color="k", lw=0.8)
     ax.set_ylabel("Delta = sqrt(G / Gamma)")
-    ax.set_title("forced steady cracks: filled self-consistent, open not", fontsize=9)
+    ax.set_title("forced steady cracks: filled self-consistent, open not"
+                 + ("; dashed: exact linear theory" if theory_curves else ""), fontsize=9)
     ax.legend(fontsize=7, ncol=2)
     bx.set_xlabel("v / c_R")
     bx.set_ylabel("max off-line stretch / s*")
