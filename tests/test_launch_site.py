@@ -54,7 +54,10 @@ def fake_plugin(tmp_path, version=20210929):
 @pytest.fixture
 def site(monkeypatch):
     for name in (launch.ENV_LMP, launch.ENV_MPIEXEC, launch.ENV_PLUGIN):
-        monkeypatch.delenv(name, raising=False)
+        # set, then removed: monkeypatch then restores it (or its absence) at the end, also
+        # when a test's cli.main() sets it in os.environ itself (--lmp, --mpiexec, --plugin)
+        monkeypatch.setenv(name, "")
+        monkeypatch.delenv(name)
 
     def set_(**values):
         for name, value in values.items():
