@@ -16,7 +16,8 @@ scenes' inputs come from tests/compat/make_inputs.py (which needs viscocrack):
 
 Checks: two atoms (undamped frequency, damped oscillator against the exact solution
 and its energy books, breaking in tension/compression, break tension keeps a
-compressed bond), a broken bond whose atoms fly apart across two ranks (old LAMMPS
+compressed bond, substep yes: the break at the crossing, also through a restart
+file), a broken bond whose atoms fly apart across two ranks (old LAMMPS
 has no partial bond topology for plugin styles), and the deck inputs/in.crack.lmp on
 1 and N ranks for each scene: crack (a free crack), window (the moving window),
 forced (a forced crack).  With --reference, each scene's 1-rank event file must be
@@ -242,6 +243,64 @@ run 1000
     return nb == 1, f"broken={nb:.0f} (atoms 18 a apart on 2 ranks, no 'Bond atoms missing')"
 
 
+def _events(d: pathlib.Path) -> list[list[float]]:
+    return [[float(x) for x in ln.split()] for ln in (d / "events.txt").read_text().splitlines()
+            if ln.strip() and not ln.startswith("#")]
+
+
+def check_substep(r: Runner):
+    """bond_style kelvin/break substep yes: two atoms flung apart at relative speed V
+    (eta0 = 0) break at the crossing t_c = asin(u_th w / V) / w, w = sqrt(2), which the
+    event's time gives to 1 % of dt (substep no: the step after), and leave at
+    (V/2) cos(w t_c) to within 25 dt^2; the keyword survives write_restart / read_restart (the
+    continued run breaks at the same time, to the last digits)."""
+    V, dt, uth = 0.5, 0.031, 0.1
+    w = math.sqrt(2.0)
+    tc = math.asin(uth * w / V) / w
+    vexact = 0.5 * V * math.cos(w * tc)
+    files = {"two.data": two(1.0, v=0.5 * V)}
+    tail = "fix ev all kelvin/break/events 1 events.txt\nfix nve all nve\nthermo 1\n"
+    end = "variable v2 equal vx[2]\nrun {n}\nprint \"v2 $(v_v2:%.15g)\"\n"
+    res = {}
+    for tag, style in (("no", "substep no"), ("yes", "substep yes")):
+        d = deck(style_args=style, uth=uth, dt=dt) + tail + end.format(n=20)
+        rc, out, wd = r.run(f"substep-{tag}", d, files)
+        if rc:
+            return False, f"{tag}: rc={rc} {errors(out)}"
+        ev = _events(wd)
+        m = re.search(r"^v2 (\S+)$", out, re.M)
+        if len(ev) != 1 or not m:
+            return False, f"{tag}: {len(ev)} events, v2 line {'found' if m else 'missing'}"
+        res[tag] = (ev[0][1], float(m.group(1)))
+    t_yes, v_yes = res["yes"]
+    err_yes, err_no = abs(v_yes - vexact) / vexact, abs(res["no"][1] - vexact) / vexact
+    if abs(t_yes - tc) > 0.01 * dt:
+        return False, f"event time {t_yes:.6g}, crossing {tc:.6g}"
+    if err_yes > 25 * dt * dt:
+        return False, f"final speed error {err_yes:.2e} (substep no {err_no:.2e})"
+    # substep no: the break at the first step past the crossing
+    t_no = res["no"][0]
+    if abs(t_no / dt - round(t_no / dt)) > 1e-6 or not 0 < t_no - tc <= dt:
+        return False, f"substep no: event time {t_no!r}, not the step after {tc:.6g}"
+    # through a restart file, 3 steps before the break
+    d1 = deck(style_args="substep yes", uth=uth, dt=dt) + "fix nve all nve\nrun 3\nwrite_restart two.restart\n"
+    rc, out, wd = r.run("substep-restart", d1, files)
+    if rc:
+        return False, f"restart: rc={rc} {errors(out)}"
+    d2 = (f"read_restart two.restart\ncomm_modify vel yes\ntimestep {dt}\n"
+          "compute kb all kelvin/break\n" + tail + end.format(n=17))
+    rc, out, wd = r.run("substep-restart", d2)
+    if rc:
+        return False, f"continued: rc={rc} {errors(out)}"
+    ev = _events(wd)
+    m = re.search(r"^v2 (\S+)$", out, re.M)
+    if len(ev) != 1 or not m or abs(ev[0][1] - t_yes) > 1e-12 or abs(float(m.group(1)) - v_yes) > 1e-12:
+        return False, (f"continued from a restart: events {ev}, v2 {m and m.group(1)}; "
+                       f"uninterrupted: time {t_yes!r}, v2 {v_yes!r}")
+    return True, (f"event at {t_yes:.6f} (crossing {tc:.6f}; substep no {t_no:.6f}), speed "
+                  f"error {err_yes:.1e} (substep no {err_no:.1e}); the same through a restart")
+
+
 SCENES = ("crack", "window", "forced")
 DONE = re.compile(r"viscocrack: done at time (\S+), tip (\S+), broken (\d+)")
 
@@ -305,7 +364,7 @@ def main(argv=None) -> int:
     ap.add_argument("--env", action="append", help="KEY=VALUE for the LAMMPS processes")
     ap.add_argument("--workdir", default="compat-check")
     ap.add_argument("--timeout", type=float, default=600)
-    ap.add_argument("--only", help="comma-separated subset of: frequency,damped,breaking,flyapart,"
+    ap.add_argument("--only", help="comma-separated subset of: frequency,damped,breaking,flyapart,substep,"
                                    "SCENE1,SCENEN for SCENE in crack,window,forced; scenes1, scenesN "
                                    "and twoatoms name groups")
     args = ap.parse_args(argv)
@@ -319,12 +378,13 @@ def main(argv=None) -> int:
         "damped": lambda: check_damped(r),
         "breaking": lambda: check_breaking(r),
         "flyapart": lambda: check_flyapart(r),
+        "substep": lambda: check_substep(r),
     }
     for scene in SCENES:
         checks[f"{scene}1"] = lambda s=scene: check_scene(r, inputs, s, False, reference)
     for scene in SCENES:
         checks[f"{scene}N"] = lambda s=scene: check_scene(r, inputs, s, True, reference)
-    groups = {"twoatoms": ["frequency", "damped", "breaking", "flyapart"],
+    groups = {"twoatoms": ["frequency", "damped", "breaking", "flyapart", "substep"],
               "scenes1": [f"{s}1" for s in SCENES], "scenesN": [f"{s}N" for s in SCENES]}
     only = list(checks)
     if args.only:
