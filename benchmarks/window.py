@@ -79,8 +79,10 @@ def long_rows(t: dict) -> list[dict]:
     for i in np.flatnonzero(t["status"] == "finished"):
         adv = float(t["advance"][i])
         steps = float(t["steps"][i])
-        n_atoms = int(t["W"][i]) * int(t["L"][i])
-        rows.append({"advance": adv, "window": float(t["window"][i]), "L": int(t["L"][i]),
+        # a windowed run holds the window's rows, not the strip length L it was given
+        L = int(round(float(t["window"][i]))) if float(t["window"][i]) > 0 else int(t["L"][i])
+        n_atoms = int(t["W"][i]) * L
+        rows.append({"advance": adv, "window": float(t["window"][i]), "L": L,
                      "atoms": n_atoms, "atom_steps_per_a": n_atoms * steps / adv,
                      "wall_per_a": float(t["wall_time_s"][i]) / adv,
                      "v": float(t["terminal_velocity_cR"][i]),
