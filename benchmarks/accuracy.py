@@ -34,7 +34,8 @@ def crack_question(quick: bool) -> list[dict]:
     from viscocrack.workflows.params import CrackParams
 
     L = 120 if quick else 275
-    base = dict(W=50, L=L, dump_every=0, tmax=2000.0)
+    # breaking at the step, as Heun has no other (the crossing: accuracy_cost.py)
+    base = dict(W=50, L=L, dump_every=0, tmax=2000.0, substep=False)
     grid = {"verlet": [0.2, 0.1, 0.05, 0.025], "heun": [0.2, 0.1, 0.05, 0.025]}
     ref_dt = 0.01 if quick else 0.005
     rows = []
@@ -171,7 +172,9 @@ def main(argv=None) -> int:
     (HERE / "accuracy.json").write_text(json.dumps(results, indent=1) + "\n")
     lines = ["# Accuracy against cost: velocity Verlet (fix nve) and Heun (fix heun)", "",
              "Made by `python benchmarks/accuracy.py" + (" --quick" if args.quick else "") + "`; "
-             "wall times are of one run each on this machine (shared; compare within a table).", ""]
+             "wall times are of one run each on this machine (shared; compare within a table). "
+             "These runs break bonds at the step; breaking at the crossing (the default since "
+             "issue 16) and Richardson in dt are in ACCURACY_COST.md.", ""]
     for q, rows in results.items():
         if not rows:
             lines += [f"## {q}", "", "not measured (no implementation available)", ""]

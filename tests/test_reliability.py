@@ -115,6 +115,17 @@ def test_an_impossible_velocity_is_withheld_not_reported(tmp_path):
         assert "withheld" in err and "terminal_velocity_cR" not in so
 
 
+def test_analyze_shows_its_progress_over_the_frames_unless_quiet(tiny_run, tmp_path):
+    out = tmp_path / "again"
+    shutil.copytree(tiny_run, out)
+    n = (out / "dump.atoms.lammpstrj").read_text().count("ITEM: TIMESTEP")
+    rc, _, err = vc("analyze", out)
+    assert rc == 0, err
+    assert re.search(rf"\b{n}/{n}\b", err), err       # the bar reached every frame
+    rc, _, err = vc("analyze", out, "-q")
+    assert rc == 0 and not re.search(rf"\b{n}/{n}\b", err), err
+
+
 # ---- damaged files ----------------------------------------------------------------------------
 def test_truncated_files_are_named_in_the_summary_and_on_screen(tiny_run, tmp_path):
     out = tmp_path / "cut"

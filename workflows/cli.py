@@ -115,7 +115,7 @@ def _run_main(args) -> int:
 
 def _analyze_main(args) -> int:
     try:
-        summary = write_report(args.run_dir, echo=_say)
+        summary = write_report(args.run_dir, echo=_say, progress=not args.quiet)
     except (RunDirError, ValueError, OSError) as exc:
         _say(f"viscocrack analyze: {exc}")
         return 2
@@ -443,6 +443,8 @@ def build_parser() -> argparse.ArgumentParser:
                           "(parameters from its params.json; other flags are ignored)")
     ana = sub.add_parser("analyze", help="regenerate pictures, summary and results.h5 of a run")
     ana.add_argument("run_dir")
+    ana.add_argument("-q", "--quiet", action="store_true",
+                     help="no progress bar over the dump's frames")
     sw = sub.add_parser(
         "sweep", help="run or resume a sweep file (serially, or under mpiexec as an ensemble)",
         description="Run the members of a sweep file (TOML; see docs/sweeps.md), skipping the "

@@ -93,7 +93,8 @@ def check_dump_complete(path):
 
 def analyze_fields(run_dir, *, frame="half", bin_size: float = 1.0, r_band=(3.0, 10.0),
                    r_star: float = 5.0, write_figures: bool = True,
-                   allow_truncated: bool = False, thermo: dict | None = None) -> dict:
+                   allow_truncated: bool = False, thermo: dict | None = None,
+                   progress: bool = False) -> dict:
     """Stress, Cotterell-Rice, energy and heat analysis of a crack run folder.
 
     Reads ``strip.data``, ``dump.atoms.lammpstrj``, ``events.txt``, ``log.lammps``
@@ -119,6 +120,8 @@ def analyze_fields(run_dir, *, frame="half", bin_size: float = 1.0, r_band=(3.0,
         dropping that frame; by default it is an error.
     thermo : dict, optional
         The run's thermo (every log part, :func:`run_thermo`), if already read.
+    progress : bool
+        A progress bar over the dump's frames on stderr (MDAnalysis's).
 
     Returns
     -------
@@ -178,7 +181,7 @@ def analyze_fields(run_dir, *, frame="half", bin_size: float = 1.0, r_band=(3.0,
     sf = StressField(u, events=events, tip=track if len(track) else None, K=K, eta0=eta0,
                      bin_size=bin_size, r_band=r_band, r_star=r_star,
                      store_atoms=False)  # the report uses the grids only: no per-frame atom arrays
-    sf.run()
+    sf.run(verbose=progress)
     R = sf.results
     nf = len(R.time)
     # the frame "half": the tip nearest the middle of the crack's path (the strip's, or

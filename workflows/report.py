@@ -76,7 +76,7 @@ def file_warnings(out: pathlib.Path) -> list[str]:
     return notes
 
 
-def write_report(run_dir: str | os.PathLike, *, echo=None) -> dict:
+def write_report(run_dir: str | os.PathLike, *, echo=None, progress: bool = False) -> dict:
     """Analyse a crack run folder and write its pictures, summary and HDF5 file.
 
     Parameters
@@ -85,6 +85,8 @@ def write_report(run_dir: str | os.PathLike, *, echo=None) -> dict:
         The run folder.
     echo : callable, optional
         Called with each warning line (the CLI prints them).
+    progress : bool
+        A progress bar over the atom dump's frames (``viscocrack analyze``).
 
     Returns
     -------
@@ -198,7 +200,8 @@ def write_report(run_dir: str | os.PathLike, *, echo=None) -> dict:
     fields = None
     if (out / "dump.atoms.lammpstrj").is_file():
         try:
-            fields = analyze_fields(out, allow_truncated=True, thermo=thermo)
+            fields = analyze_fields(out, allow_truncated=True, thermo=thermo,
+                                    progress=progress)
             summary.update(fields["summary"])
         except ValueError as exc:  # e.g. too few frames: say so, keep the rest
             summary["fields_error"] = str(exc)
