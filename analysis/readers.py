@@ -22,6 +22,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .dump2d import _box_origin, _dump2d_reader
+
 __all__ = [
     "EVENT_COLUMNS",
     "Events",
@@ -439,17 +441,6 @@ def _dump_columns(path):
     return head[8].split()[2:]
 
 
-def _box_origin(bound_lines):
-    """Box lower corner from the three lines after ``ITEM: BOX BOUNDS``, as
-    MDAnalysis's LAMMPSDUMP reader computes it (triclinic bounds included)."""
-    rows = [[float(v) for v in ln.split()] for ln in bound_lines]
-    if all(len(r) >= 3 for r in rows):          # xlo_bound xhi_bound xy, ...
-        xy, xz, yz = rows[0][2], rows[1][2], rows[2][2]
-        return [rows[0][0] - min(0.0, xy, xz, xy + xz), rows[1][0] - min(0.0, yz),
-                rows[2][0]]
-    return [r[0] for r in rows]
-
-
 def dump_periodicity(path) -> tuple[bool, bool, bool]:
     """Whether the box of a text dump is periodic along x, y, z (its first frame's
     ``ITEM: BOX BOUNDS`` flags: pp periodic, f/s/m not)."""
@@ -493,81 +484,6 @@ class _ShiftToLammpsOrigin:
         return ts
 
 
-def _memory_dump(path, n_atoms_data, additional_columns=None):
-    """Read a 2D custom dump (x y, no z) into arrays for MDAnalysis's MemoryReader.
-
-    Returns positions (frames, atoms, 3), velocities or None, dimensions
-    (frames, 6), steps and a dict of extra per-atom columns (frames, atoms).
-    Frames are sorted by atom ID; a truncated last frame is dropped.
-    """
-    frames, vels, dims, steps, extra = [], [], [], [], {}
-    with open(path, encoding="utf-8", errors="replace") as fh:
-        text = fh.read()
-    lines = text.splitlines()
-    ends_with_newline = text.endswith(("\n", "\r"))
-    known = {"id", "type", "x", "y", "z", "vx", "vy", "vz", "fx", "fy", "fz"}
-    k = 0
-    cols = []
-    while k < len(lines):
-        if not lines[k].strip():
-            k += 1
-            continue
-        try:
-            if not lines[k].startswith("ITEM: TIMESTEP"):
-                raise ValueError("expected 'ITEM: TIMESTEP'")
-            step = int(lines[k + 1])
-            n = int(lines[k + 3])
-            box = [lines[k + 5 + d] for d in range(3)]
-            lo = np.array(_box_origin(box))
-            hi = np.array([float(ln.split()[1]) for ln in box])
-            cols = lines[k + 8].split()[2:]
-            body = lines[k + 9 : k + 9 + n]
-            if len(body) < n or (k + 9 + n == len(lines) and not ends_with_newline):
-                break  # truncated last frame: keep the complete ones
-            table = np.array([r.split() for r in body], dtype=float)
-        except IndexError:
-            break      # truncated inside the frame header
-        except ValueError as exc:
-            raise ValueError(
-                f"LAMMPS dump file {str(path)!r}, line {k + 1}: malformed frame ({exc})"
-            ) from None
-        if table.shape != (n, len(cols)):
-            raise ValueError(
-                f"LAMMPS dump file {str(path)!r}, frame at line {k + 1}: rows do not "
-                f"all have {len(cols)} columns"
-            )
-        if n != n_atoms_data:
-            raise ValueError(
-                f"LAMMPS dump file {str(path)!r}, frame at line {k + 1}: {n} atoms, "
-                f"but the data file has {n_atoms_data}"
-            )
-        c = {name: i for i, name in enumerate(cols)}
-        t = table[np.argsort(table[:, c["id"]], kind="stable")]
-        pos = np.zeros((n, 3))
-        vel = np.zeros((n, 3))
-        for d, name in enumerate("xyz"):
-            if name in c:
-                pos[:, d] = t[:, c[name]]
-            if "v" + name in c:
-                vel[:, d] = t[:, c["v" + name]]
-        frames.append(pos)
-        vels.append(vel)
-        dims.append([*(hi - lo), 90.0, 90.0, 90.0])
-        steps.append(step)
-        if additional_columns is True:
-            keys = [name for name in cols if name not in known]
-        else:
-            keys = [name for name in (additional_columns or ()) if name in c]
-        for key in keys:
-            extra.setdefault(key, []).append(t[:, c[key]])
-        k += 9 + n
-    if not frames:
-        raise ValueError(f"LAMMPS dump file {str(path)!r} has no complete frame")
-    has_v = any(name in cols for name in ("vx", "vy", "vz"))
-    return (np.array(frames), (np.array(vels) if has_v else None), np.array(dims),
-            np.array(steps, dtype=np.int64), {key: np.array(v) for key, v in extra.items()})
-
-
 def universe(data, dump=None, *, dt=1.0, atom_style=DATA_ATOM_STYLE,
              additional_columns=None, **kwargs):
     """An MDAnalysis ``Universe`` of a lattice, optionally with its trajectory.
@@ -582,8 +498,9 @@ def universe(data, dump=None, *, dt=1.0, atom_style=DATA_ATOM_STYLE,
     A dump with ``x y z`` columns is read by MDAnalysis's ``LAMMPSDUMP``
     reader (``Universe(data, dump, format="LAMMPSDUMP")``). A 2D custom dump
     without ``z`` (e.g. ``id type x y vx vy``), which that reader refuses, is
-    read here into MDAnalysis's in-memory reader with z = 0 and vz = 0 (a
-    truncated last frame is dropped). Either way atoms are ordered by ID;
+    read here one frame at a time with z = 0 and vz = 0 (the frames are indexed
+    by byte offset once; memory does not grow with the dump; a truncated last
+    frame is dropped). Either way atoms are ordered by ID;
     positions are in the run's coordinates (MDAnalysis's shift of dump
     positions to the box corner is undone, so they match the data file and
     the broken-bond events); ``ts.data["step"]`` is the time step and
@@ -666,54 +583,8 @@ def universe(data, dump=None, *, dt=1.0, atom_style=DATA_ATOM_STYLE,
             f"LAMMPS dump file {str(dump)!r} has columns {cols}: need unscaled "
             "x y (and optionally z) positions"
         )
-    pos, vel, dims, steps, extra = _memory_dump(dump, topo.atoms.n_atoms, additional_columns)
     u = topo.copy()
-    u.load_new(pos, format=_dump_memory_reader(), velocities=vel, dimensions=dims,
-               steps=steps, step_dt=float(dt), extra=extra)
+    u.load_new(str(dump), format=_dump2d_reader(), step_dt=float(dt),
+               additional_columns=additional_columns)
     u.periodic = dump_periodicity(dump)
     return u
-
-
-_DUMP_MEMORY_READER = None
-
-
-def _dump_memory_reader():
-    """MDAnalysis MemoryReader that gives each frame its dump step and time.
-
-    Made on first use (MDAnalysis is imported lazily). It defines no
-    ``format``, so it is not registered with MDAnalysis and replaces nothing.
-    """
-    global _DUMP_MEMORY_READER
-    if _DUMP_MEMORY_READER is None:
-        from MDAnalysis.coordinates.memory import MemoryReader
-
-        class DumpMemoryReader(MemoryReader):
-            """In-memory frames of a 2D LAMMPS dump: ``ts.data['step']`` is the
-            dump's time step, ``ts.time = step * step_dt`` and the extra
-            per-atom columns are in ``ts.data``."""
-
-            def __init__(self, coordinate_array, steps=None, step_dt=1.0, extra=None,
-                         **kwargs):
-                self._steps = steps
-                self._step_dt = step_dt
-                self._extra = extra or {}
-                super().__init__(coordinate_array, **kwargs)
-
-            def _read_next_timestep(self, ts=None):
-                ts = super()._read_next_timestep(ts)
-                f = ts.frame
-                if self._steps is not None:
-                    ts.data["step"] = int(self._steps[f])
-                    ts.time = float(self._steps[f]) * self._step_dt
-                for key, arr in self._extra.items():
-                    ts.data[key] = arr[f].copy()
-                return ts
-
-            def copy(self):
-                new = super().copy()
-                new._steps, new._step_dt, new._extra = self._steps, self._step_dt, self._extra
-                new[self.ts.frame]
-                return new
-
-        _DUMP_MEMORY_READER = DumpMemoryReader
-    return _DUMP_MEMORY_READER

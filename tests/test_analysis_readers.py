@@ -238,6 +238,9 @@ def test_universe_with_dump(strip_run, dump):
         # extra columns follow the atoms' order (by ID)
         assert np.allclose(ts.data["c_ke"], 0.5 * (vel**2).sum(axis=1), rtol=1e-4, atol=1e-12)
     assert steps == [0, 10, 20, 30] and np.allclose(times, [0, 0.5, 1.0, 1.5])
+    # neither reader holds the trajectory in memory (a 645 MB dump took 2.8 GB that way)
+    from MDAnalysis.coordinates.memory import MemoryReader
+    assert not isinstance(u.trajectory, MemoryReader)
     u.trajectory[0]
     # positions are in the run's coordinates (MDAnalysis's box-corner shift undone)
     assert np.allclose(u.atoms.positions[:, :2], strip.positions, atol=1e-5)
