@@ -35,12 +35,9 @@ TOL = 1e-3  # the issue's target: 0.1 % of the converged terminal velocity
 def _rows(t: dict, sweep: str) -> list[dict]:
     rows = []
     for i in np.flatnonzero(t["status"] == "finished"):
-        sub = t["substep"][i] if "substep" in t else None
-        rows.append({"sweep": sweep,
-                     "method": "crossing" if sub in (True, "True", 1, "1") or
-                     (sub is None and sweep in ("accuracy_substep",)) else "step",
-                     "window": float(t["window"][i]) if "window" in t else 0.0,
-                     "dt": float(t["dt"][i]), "advance": float(t["advance"][i]) if "advance" in t else 0.0,
+        rows.append({"sweep": sweep, "method": "crossing" if t["substep"][i] == 1 else "step",
+                     "window": float(t["window"][i]), "dt": float(t["dt"][i]),
+                     "advance": float(t["advance"][i]),
                      "v": float(t["terminal_velocity_cR"][i]),
                      "v_err": float(t["terminal_velocity_err_cR"][i]),
                      "wall": float(t["wall_time_s"][i]),
@@ -180,7 +177,7 @@ def main(argv=None) -> int:
         for s in SWEEPS:
             run_sweep(HERE / "sweeps" / f"{s}.toml", output=out / s, progress=True)
     res = analyse(out)
-    write_json(HERE / "accuracy_cost.json", {k: v for k, v in res.items()})
+    write_json(HERE / "accuracy_cost.json", res)
     plot(res, HERE / "accuracy_cost.png")
     (HERE / "ACCURACY_COST.md").write_text(markdown(res))
     print((HERE / "ACCURACY_COST.md").read_text())

@@ -183,7 +183,7 @@ def test_noise_cotterell_rice_without_dumps_says_why(tmp_path, capsys):
     assert cr["figure"] is None and cr["members"] == [] and cr["message"] in said
 
 
-def test_onset_figure_splits_geometries_and_counts_noise(tmp_path, monkeypatch):
+def test_onset_figure_splits_geometries_and_counts_noise(tmp_path):
     """The onset figure (``--figures onset``) on a tiny real sweep: the windowed, the
     full-strip and the noisy members are kept apart (a noisy run in the noise-free
     curve, or a full strip in the window's, would change the counts), the noise table
@@ -210,8 +210,6 @@ def test_onset_figure_splits_geometries_and_counts_noise(tmp_path, monkeypatch):
         [(2, 1e-6, [20001, 20002])]
     noisy = t["noise_xi"] > 0
     assert res["noise"][0]["branched"] == int(t["branched"][noisy].astype(bool).sum())
-    # the steady-state theory's v_c is tested in test_steady_theory.py; not here
-    monkeypatch.setattr(ro, "theory_onsets", lambda etas, Ws=(): {})
     nums = rp.make_figures({"onset": folder}, tmp_path / "figs", tag="test")
     assert (tmp_path / "figs" / "onset.png").stat().st_size > 1000
     assert set(nums["onset"]["geometries"]) == {"W12 L30", "W12 window"}

@@ -19,16 +19,12 @@ from .plots import PAPER_BRANCH_CR, _eta_color, _plt
 
 def _masks(t: dict) -> dict:
     """The noise-free members per geometry, ``"W50 window"``, ``"W50 L300"``, ..."""
-    W = t["W"].astype(int)
-    L = t["L"].astype(int)
     win = t["window"].astype(float) > 0
-    quiet = t["noise_xi"].astype(float) == 0 if "noise_xi" in t else np.ones(W.shape, bool)
-    out = {}
-    for w, l, wn in sorted({(int(a), int(b), bool(c)) for a, b, c in zip(W, L, win)}):
-        sel = (W == w) & (win == wn) & quiet & (True if wn else (L == l))
-        if sel.any():
-            out[f"W{w} window" if wn else f"W{w} L{l}"] = sel
-    return out
+    quiet = t["noise_xi"].astype(float) == 0 if "noise_xi" in t else np.ones(win.shape, bool)
+    labels = np.array([f"W{int(w)} window" if wn else f"W{int(w)} L{int(l)}"
+                       for w, l, wn in zip(t["W"], t["L"], win)])
+    order = sorted(set(labels[quiet]), key=lambda g: (int(g.split()[0][1:]), g))
+    return {g: quiet & (labels == g) for g in order}
 
 
 def _subset(t: dict, mask) -> dict:
