@@ -29,6 +29,13 @@
 #include <cmath>
 #include <cstring>
 
+// the packed kernel's run-time choice needs the compiler's target attribute and CPU probe
+#if (defined(__x86_64__) || defined(__i386__)) && (defined(__GNUC__) || defined(__clang__))
+#define VISCOCRACK_X86_DISPATCH 1
+#else
+#define VISCOCRACK_X86_DISPATCH 0
+#endif
+
 using namespace LAMMPS_NS;
 
 const char *const BondKelvinBreak::accounts_id = "KELVIN_BREAK_ACCOUNTS";
@@ -36,7 +43,9 @@ const char *const BondKelvinBreak::accounts_id = "KELVIN_BREAK_ACCOUNTS";
 /* ---------------------------------------------------------------------- */
 
 BondKelvinBreak::BondKelvinBreak(LAMMPS *_lmp) :
-    Bond(_lmp), break_mode(BREAK_BOTH), virial_elastic(0), substep(0), damp_virial_request(0),
+    Bond(_lmp), break_mode(BREAK_BOTH), virial_elastic(0), substep(0), simd(1),
+    block(new KelvinBlock::Block), coef_uniform(0), terms_fn(nullptr), terms_name(nullptr),
+    damp_virial_request(0),
     vdamp(nullptr), nmax_vdamp(0), vdamp_valid(0), watch(0), k(nullptr), r0(nullptr), eta0(nullptr),
     uth(nullptr), accounts(nullptr)
 {
@@ -91,6 +100,17 @@ void BondKelvinBreak::compute(int eflag, int vflag)
       for (int j = 0; j < 6; j++) vdamp[i][j] = 0.0;
   }
 
+  // the coefficients by type as the gather reads them: row 0 for broken bonds (no force,
+  // never breaks), u_th infinite with break off
+  const int ntypes = atom->nbondtypes;
+  lane_coef.resize(ntypes + 1);
+  lane_coef[0] = Coef{0.0, 1.0, 0.0, INFINITY};
+  for (int t = 1; t <= ntypes; t++)
+    lane_coef[t] = Coef{k[t], r0[t], eta0[t], break_mode == BREAK_OFF ? INFINITY : uth[t]};
+  coef_uniform = ntypes >= 1;
+  for (int t = 2; t <= ntypes; t++)
+    if (k[t] != k[1] || r0[t] != r0[1] || eta0[t] != eta0[1]) coef_uniform = 0;
+
   // 2^4 instances; only the fast path (no energy/virial, no damping virial) runs on
   // most steps
   const int nb = force->newton_bond, d2 = domain->dimension == 2;
@@ -113,6 +133,7 @@ void BondKelvinBreak::compute(int eflag, int vflag)
     case 14: eval<1, 1, 1, 0>(); break;
     default: eval<1, 1, 1, 1>(); break;
   }
+  accounts->end_evaluation();
   if (watch) watch_stretch();
 }
 
@@ -173,8 +194,82 @@ struct dbl3_t { double x, y, z; };
 struct int3_t { int a, b, t; };
 }    // namespace
 
+namespace LAMMPS_NS {
+namespace KelvinBlock {
+
+  // the arithmetic of one block of bonds, in place: every lane the same operations in
+  // the same order, so the AVX2 and the generic build give the same bits (no FMA: it
+  // would round differently)
+  template <int TWO_D>
+  static inline __attribute__((always_inline)) int terms_body(Block &b, int both, double nhdtw)
+  {
+    int beyond = 0;
+    for (int j = 0; j < SIZE; j++) {
+      const double dx = b.dx[j], dy = b.dy[j], dz = TWO_D ? 0.0 : b.dz[j];
+      const double rsq = dx * dx + dy * dy + dz * dz;
+      // 1/r^2 is divided out while the square root runs: the forces need r only in
+      // the spring term, so the two long-latency operations overlap
+      const double r = sqrt(rsq);
+      const double rinv2 = 1.0 / rsq;
+      const double dr = r - b.r0[j];
+      // r n.(v_i - v_j)
+      const double rdv = dx * b.dvx[j] + dy * b.dvy[j] + (TWO_D ? 0.0 : dz * b.dvz[j]);
+      const double fel = -b.k[j] * dr * r * rinv2;    // spring force / r
+      const double fdmp = -b.eta[j] * rdv * rinv2;    // dashpot force / r
+      const double s = both ? fabs(dr) : dr;
+      beyond |= s > b.uth[j];
+      b.r[j] = r;
+      b.dr[j] = dr;
+      b.rdv[j] = rdv;
+      b.fel[j] = fel;
+      b.fdmp[j] = fdmp;
+      b.fbond[j] = fel + fdmp;
+      // dashpot power eta0 (n.dv)^2 = -fdmp (r n.dv), times the step's weight
+      b.q[j] = nhdtw * fdmp * rdv;
+    }
+    return beyond;
+  }
+
+  static int terms_generic_2d(Block &b, int both, double w) { return terms_body<1>(b, both, w); }
+  static int terms_generic_3d(Block &b, int both, double w) { return terms_body<0>(b, both, w); }
+#if VISCOCRACK_X86_DISPATCH
+  // packed square roots and divisions: on x86 the scalar ones share one divider,
+  // so four lanes of them cost about what one lane costs
+  __attribute__((target("avx2"))) static int terms_avx2_2d(Block &b, int both, double w)
+  {
+    return terms_body<1>(b, both, w);
+  }
+  __attribute__((target("avx2"))) static int terms_avx2_3d(Block &b, int both, double w)
+  {
+    return terms_body<0>(b, both, w);
+  }
+#endif
+
+  TermsFn select(int simd, int two_d, const char **name)
+  {
+#if VISCOCRACK_X86_DISPATCH
+    if (simd && __builtin_cpu_supports("avx2")) {
+      *name = "avx2";
+      return two_d ? terms_avx2_2d : terms_avx2_3d;
+    }
+#endif
+    *name = "generic";
+    return two_d ? terms_generic_2d : terms_generic_3d;
+  }
+
+}    // namespace KelvinBlock
+}    // namespace LAMMPS_NS
+
+/* ----------------------------------------------------------------------
+   The bond list is taken in blocks of KelvinBlock::SIZE bonds: (1) gather the
+   separations, relative velocities and coefficients of the block's bonds,
+   (2) the arithmetic of all of them in packed lanes (terms), (3) the forces,
+   heat, breaks and tallies bond by bond, in the order of the list.
+------------------------------------------------------------------------- */
+
 template <int EVFLAG, int NEWTON_BOND, int VDAMP, int TWO_D> void BondKelvinBreak::eval()
 {
+  using KelvinBlock::SIZE;
   const int nlocal = atom->nlocal;
   const int nbondlist = neighbor->nbondlist;
   if (nbondlist == 0) return;
@@ -190,11 +285,32 @@ template <int EVFLAG, int NEWTON_BOND, int VDAMP, int TWO_D> void BondKelvinBrea
   const double hdtw = 0.5 * update->dt * KelvinScheme::evaluation_weight(accounts->stage());
   const int mode = break_mode;
   // local copies: the compiler cannot prove the member arrays do not alias f
-  const double *const kk = k, *const rr0 = r0, *const eta = eta0, *const uu = uth;
+  const double *const kk = k, *const uu = uth;
   // the sub-step crossing needs the half-step velocities of velocity Verlet (the setup
   // evaluation and Heun's stages break by the plain rule)
   const double dt = update->dt;
   const int cross = substep && !update->setupflag && accounts->stage() == KelvinScheme::VERLET;
+  KelvinBlock::Block &b = *block;
+  const KelvinBlock::TermsFn terms = terms_fn;
+  const Coef *const coef = lane_coef.data();
+  const int uniform = coef_uniform;
+  if (uniform)
+    for (int j = 0; j < SIZE; j++) {
+      b.k[j] = coef[1].k;
+      b.r0[j] = coef[1].r0;
+      b.eta[j] = coef[1].eta;
+    }
+  auto gather_xv = [&](int j, int i1, int i2) {
+    b.dx[j] = x[i1].x - x[i2].x;
+    b.dy[j] = x[i1].y - x[i2].y;
+    b.dvx[j] = v[i1].x - v[i2].x;
+    b.dvy[j] = v[i1].y - v[i2].y;
+    // 2D: all z are equal (LAMMPS keeps them in the plane), so the z terms vanish
+    if (!TWO_D) {
+      b.dz[j] = x[i1].z - x[i2].z;
+      b.dvz[j] = v[i1].z - v[i2].z;
+    }
+  };
 
   // LAMMPS lists the bonds atom by atom (bondlist[n][0] is the atom that owns the
   // bond), so the first atom's force and heat are summed in registers over its run of
@@ -211,61 +327,16 @@ template <int EVFLAG, int NEWTON_BOND, int VDAMP, int TWO_D> void BondKelvinBrea
     fx1 = fy1 = fz1 = q1 = 0.0;
   };
 
-  for (int n = 0; n < nbondlist; n++) {
-    const int i1 = bondlist[n].a;
-    const int i2 = bondlist[n].b;
-    const int type = bondlist[n].t;
-    if (type <= 0) continue;
+  // one bond's force and heat (q) to its two atoms
+  auto deposit = [&](int i1, int i2, double delx, double dely, double delz, double fbond,
+                     double q) {
     if (i1 != cur) {
       flush();
       cur = i1;
     }
-
-    // 2D: all z are equal (LAMMPS keeps them in the plane), so the z terms vanish
-    const double delx = x[i1].x - x[i2].x;
-    const double dely = x[i1].y - x[i2].y;
-    const double delz = TWO_D ? 0.0 : x[i1].z - x[i2].z;
-    const double rsq = delx * delx + dely * dely + delz * delz;
-    // 1/r^2 is divided out while the square root runs: the forces need r only in the
-    // spring term, so the two long-latency operations overlap instead of chaining
-    const double r = sqrt(rsq);
-    const double rinv2 = 1.0 / rsq;
-    const double dr = r - rr0[type];
-
-    const double dvx = v[i1].x - v[i2].x;
-    const double dvy = v[i1].y - v[i2].y;
-    const double dvz = TWO_D ? 0.0 : v[i1].z - v[i2].z;
-    const double rdv = delx * dvx + dely * dvy + delz * dvz;    // r n.(v_i - v_j)
-
-    // w: the weight of this evaluation's force, 1 but in the step a bond breaks
-    double w = 1.0, delay = -1.0;
-    if (mode != BREAK_OFF) {
-      const double s = (mode == BREAK_BOTH) ? fabs(dr) : dr;
-      if (s > uu[type]) {
-        if (!cross) {
-          process_broken(n, i1, i2, r, dr, 0);
-          continue;
-        }
-        // the stretch crossed u_th a time delay before this evaluation (x moved at
-        // the half-step velocity through the step); in velocity Verlet's force
-        // intervals the bond's last full force acted until dt/2 before now, so this
-        // one acts with the weight 1/2 - delay/dt in [-1/2, 1/2]: the bond's impulse
-        // ends at the crossing, not at the step after it
-        const double sdot = ((mode == BREAK_BOTH && dr < 0.0) ? -rdv : rdv) / r;
-        delay = sdot > 0.0 ? std::min((s - uu[type]) / sdot, dt) : 0.5 * dt;
-        w = 0.5 - delay / dt;
-      }
-    }
-
-    const double fel = -kk[type] * dr * r * rinv2;    // spring force / r
-    const double fdmp = -eta[type] * rdv * rinv2;     // dashpot force / r
-    const double fbond = (fel + fdmp) * w;
-
     fx1 += delx * fbond;
     fy1 += dely * fbond;
     if (!TWO_D) fz1 += delz * fbond;
-    // dashpot power eta0 (n.dv)^2 = -fdmp (r n.dv), half to each atom
-    const double q = -hdtw * w * fdmp * rdv;
     q1 += q;
     if (NEWTON_BOND || i2 < nlocal) {
       f[i2].x -= delx * fbond;
@@ -273,30 +344,113 @@ template <int EVFLAG, int NEWTON_BOND, int VDAMP, int TWO_D> void BondKelvinBrea
       if (!TWO_D) f[i2].z -= delz * fbond;
       sink.add(i2, q);
     }
+  };
 
-    // a bond that breaks now is gone from the state at this step: its energy goes to the
-    // books (process_broken) and its last partial force to no stress, as without substep
-    if (EVFLAG && delay < 0.0) {
-      const double ebond = eflag_either ? 0.5 * kk[type] * dr * dr : 0.0;
-      ev_tally(i1, i2, nlocal, NEWTON_BOND, ebond, virial_elastic ? fel : fbond, delx, dely,
-               delz);
+  for (int n0 = 0; n0 < nbondlist; n0 += SIZE) {
+    const int nb = std::min(SIZE, nbondlist - n0);
+
+    // (1) gather, without branches: a broken bond (type <= 0) takes the coefficients of
+    // row 0, no force and no break, and (3) skips it; the lanes past the list's end get
+    // a unit bond.  With one K, r0 and eta0 for all types their columns stay as filled
+    // above, and only u_th is gathered.
+    if (uniform) {
+      for (int j = 0; j < nb; j++) {
+        const int n = n0 + j;
+        const int type = bondlist[n].t;
+        gather_xv(j, bondlist[n].a, bondlist[n].b);
+        b.uth[j] = coef[type > 0 ? type : 0].uth;
+      }
+    } else {
+      for (int j = 0; j < nb; j++) {
+        const int n = n0 + j;
+        const int type = bondlist[n].t;
+        gather_xv(j, bondlist[n].a, bondlist[n].b);
+        const Coef &c = coef[type > 0 ? type : 0];
+        b.k[j] = c.k;
+        b.r0[j] = c.r0;
+        b.eta[j] = c.eta;
+        b.uth[j] = c.uth;
+      }
+    }
+    for (int j = nb; j < SIZE; j++) {
+      b.dx[j] = 1.0;
+      b.dy[j] = b.dz[j] = b.dvx[j] = b.dvy[j] = b.dvz[j] = 0.0;
+      b.uth[j] = INFINITY;
     }
 
-    if (VDAMP && delay < 0.0) {
-      // same convention as the bond part of compute stress/atom: half the pair virial per atom
-      const double h = 0.5 * fdmp;
-      const double vxx = h * delx * delx, vyy = h * dely * dely, vzz = h * delz * delz;
-      const double vxy = h * delx * dely, vxz = h * delx * delz, vyz = h * dely * delz;
-      if (NEWTON_BOND || i1 < nlocal) {
-        double *a = vdamp[i1];
-        a[0] += vxx; a[1] += vyy; a[2] += vzz; a[3] += vxy; a[4] += vxz; a[5] += vyz;
+    // (2) the arithmetic, packed
+    const int beyond = terms(b, mode == BREAK_BOTH, -hdtw);
+
+    // (3) bond by bond, in the order of the list; most blocks on most steps have no
+    // break and no tally: their forces and heat are deposited as they are
+    if (!beyond && !EVFLAG && !VDAMP) {
+      for (int j = 0; j < nb; j++) {
+        const int n = n0 + j;
+        if (bondlist[n].t <= 0) continue;
+        deposit(bondlist[n].a, bondlist[n].b, b.dx[j], b.dy[j], TWO_D ? 0.0 : b.dz[j],
+                b.fbond[j], b.q[j]);
       }
-      if (NEWTON_BOND || i2 < nlocal) {
-        double *a = vdamp[i2];
-        a[0] += vxx; a[1] += vyy; a[2] += vzz; a[3] += vxy; a[4] += vxz; a[5] += vyz;
-      }
+      continue;
     }
-    if (delay >= 0.0) process_broken(n, i1, i2, r, dr, 0, delay);
+    for (int j = 0; j < nb; j++) {
+      const int n = n0 + j;
+      const int type = bondlist[n].t;
+      if (type <= 0) continue;
+      const int i1 = bondlist[n].a, i2 = bondlist[n].b;
+      const double r = b.r[j], dr = b.dr[j], rdv = b.rdv[j];
+      const double fel = b.fel[j], fdmp = b.fdmp[j];
+      const double delx = b.dx[j], dely = b.dy[j], delz = TWO_D ? 0.0 : b.dz[j];
+
+      // w: the weight of this evaluation's force, 1 but in the step a bond breaks
+      double w = 1.0, delay = -1.0;
+      if (mode != BREAK_OFF) {
+        const double s = (mode == BREAK_BOTH) ? fabs(dr) : dr;
+        if (s > uu[type]) {
+          if (!cross) {
+            process_broken(n, i1, i2, r, dr, 0);
+            continue;
+          }
+          // the stretch crossed u_th a time delay before this evaluation (x moved at
+          // the half-step velocity through the step); in velocity Verlet's force
+          // intervals the bond's last full force acted until dt/2 before now, so this
+          // one acts with the weight 1/2 - delay/dt in [-1/2, 1/2]: the bond's impulse
+          // ends at the crossing, not at the step after it
+          const double sdot = ((mode == BREAK_BOTH && dr < 0.0) ? -rdv : rdv) / r;
+          delay = sdot > 0.0 ? std::min((s - uu[type]) / sdot, dt) : 0.5 * dt;
+          w = 0.5 - delay / dt;
+        }
+      }
+
+      // with w = 1 these are the packed fbond and q, bit for bit
+      const double fbond = (fel + fdmp) * w;
+      deposit(i1, i2, delx, dely, delz, fbond, -hdtw * w * fdmp * rdv);
+
+      // a bond that breaks now is gone from the state at this step: its energy goes to
+      // the books (process_broken) and its last partial force to no stress, as without
+      // substep
+      if (EVFLAG && delay < 0.0) {
+        const double ebond = eflag_either ? 0.5 * kk[type] * dr * dr : 0.0;
+        ev_tally(i1, i2, nlocal, NEWTON_BOND, ebond, virial_elastic ? fel : fbond, delx, dely,
+                 delz);
+      }
+
+      if (VDAMP && delay < 0.0) {
+        // same convention as the bond part of compute stress/atom: half the pair virial
+        // per atom
+        const double h = 0.5 * fdmp;
+        const double vxx = h * delx * delx, vyy = h * dely * dely, vzz = h * delz * delz;
+        const double vxy = h * delx * dely, vxz = h * delx * delz, vyz = h * dely * delz;
+        if (NEWTON_BOND || i1 < nlocal) {
+          double *a = vdamp[i1];
+          a[0] += vxx; a[1] += vyy; a[2] += vzz; a[3] += vxy; a[4] += vxz; a[5] += vyz;
+        }
+        if (NEWTON_BOND || i2 < nlocal) {
+          double *a = vdamp[i2];
+          a[0] += vxx; a[1] += vyy; a[2] += vzz; a[3] += vxy; a[4] += vxz; a[5] += vyz;
+        }
+      }
+      if (delay >= 0.0) process_broken(n, i1, i2, r, dr, 0, delay);
+    }
   }
   flush();
 }
@@ -409,7 +563,20 @@ void BondKelvinBreak::allocate()
 
 /* ----------------------------------------------------------------------
    bond_style kelvin/break [break both|tension|off] [virial total|elastic] [substep yes|no]
+                           [simd yes|no]
 ------------------------------------------------------------------------- */
+
+// the yes/no value of keyword arg[iarg]
+int BondKelvinBreak::yes_no(int narg, char **arg, int iarg)
+{
+  if (iarg + 1 >= narg)
+    error->all(FLERR, "Bond style kelvin/break: keyword {} needs a value: yes or no", arg[iarg]);
+  if (strcmp(arg[iarg + 1], "yes") == 0) return 1;
+  if (strcmp(arg[iarg + 1], "no") == 0) return 0;
+  error->all(FLERR, "Bond style kelvin/break: {} = {} is not allowed; use yes or no", arg[iarg],
+             arg[iarg + 1]);
+  return 0;
+}
 
 void BondKelvinBreak::settings(int narg, char **arg)
 {
@@ -436,18 +603,15 @@ void BondKelvinBreak::settings(int narg, char **arg)
                    arg[iarg + 1]);
       iarg += 2;
     } else if (strcmp(arg[iarg], "substep") == 0) {
-      if (iarg + 1 >= narg)
-        error->all(FLERR, "Bond style kelvin/break: keyword substep needs a value: yes or no");
-      if (strcmp(arg[iarg + 1], "yes") == 0) substep = 1;
-      else if (strcmp(arg[iarg + 1], "no") == 0) substep = 0;
-      else
-        error->all(FLERR, "Bond style kelvin/break: substep = {} is not allowed; use yes or no",
-                   arg[iarg + 1]);
+      substep = yes_no(narg, arg, iarg);
+      iarg += 2;
+    } else if (strcmp(arg[iarg], "simd") == 0) {
+      simd = yes_no(narg, arg, iarg);
       iarg += 2;
     } else {
       error->all(FLERR,
                  "Bond style kelvin/break: unknown keyword {}; allowed keywords are break, "
-                 "virial and substep",
+                 "virial, substep and simd",
                  arg[iarg]);
     }
   }
@@ -503,6 +667,12 @@ void BondKelvinBreak::coeff(int narg, char **arg)
 
 void BondKelvinBreak::init_style()
 {
+  const char *name = nullptr;
+  terms_fn = KelvinBlock::select(simd, domain->dimension == 2, &name);
+  if (name != terms_name && comm->me == 0)
+    utils::logmesg(lmp, "bond style kelvin/break: {} bond kernel\n", name);
+  terms_name = name;
+
   if (!comm->ghost_velocity)
     error->all(FLERR,
                "Bond style kelvin/break needs ghost atom velocities for its dashpots: "

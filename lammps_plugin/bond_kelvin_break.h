@@ -11,12 +11,30 @@
 
 #include "bond.h"
 
+#include <memory>
 #include <vector>
 
 namespace LAMMPS_NS {
 
 class FixKelvinBreakAccounts;
 class KelvinBreakListener;
+
+// the bond loop's arithmetic, a block of bonds at a time in packed lanes (AVX2 where the
+// CPU has it, chosen at run time; the generic build gives the same bits)
+namespace KelvinBlock {
+  constexpr int SIZE = 32;
+  struct alignas(32) Block {
+    double dx[SIZE], dy[SIZE], dz[SIZE], dvx[SIZE], dvy[SIZE], dvz[SIZE];    // in
+    double k[SIZE], r0[SIZE], eta[SIZE], uth[SIZE];                          // in
+    double r[SIZE], dr[SIZE], rdv[SIZE], fel[SIZE], fdmp[SIZE];              // out
+    double fbond[SIZE], q[SIZE];    // out: force / r and heat of an intact bond
+  };
+  // fills the block's out columns; returns nonzero if a bond is beyond its threshold
+  // (both: |dr| counts, else dr); nhdtw: minus the heat weight of this evaluation
+  using TermsFn = int (*)(Block &, int both, double nhdtw);
+  // simd 0: the generic build; name: "avx2" or "generic"
+  TermsFn select(int simd, int two_d, const char **name);
+}    // namespace KelvinBlock
 
 class BondKelvinBreak : public Bond {
  public:
@@ -59,6 +77,13 @@ class BondKelvinBreak : public Bond {
   int break_mode;        // BREAK_OFF, BREAK_BOTH or BREAK_TENSION
   int virial_elastic;    // 1: virial/stress from the spring force only
   int substep;           // 1: a bond acts for the part of its last step before the crossing
+  int simd;              // 1: packed arithmetic where the CPU has it (keyword simd)
+  std::unique_ptr<KelvinBlock::Block> block;
+  struct Coef { double k, r0, eta, uth; };
+  std::vector<Coef> lane_coef;    // [0..nbondtypes], row 0 for broken bonds
+  int coef_uniform;               // 1: every type has the same K, r0 and eta0
+  KelvinBlock::TermsFn terms_fn;
+  const char *terms_name;
   int damp_virial_request;
   double **vdamp;        // per-atom damping virial (xx yy zz xy xz yz)
   int nmax_vdamp;
@@ -70,6 +95,7 @@ class BondKelvinBreak : public Bond {
   std::vector<KelvinBreakListener *> listeners;    // told of every broken bond, books first
 
   void allocate();
+  int yes_no(int narg, char **arg, int iarg);
   // the one break hook: remove bond n for good and tell every listener
   // delay: time from the threshold crossing to this evaluation (substep), < 0 if unknown
   void process_broken(int n, int i1, int i2, double r, double dr, int cut, double delay = -1.0);

@@ -128,6 +128,12 @@ void FixKelvinBreakAccounts::begin_evaluation()
   ghosts_dirty = 1;
 }
 
+void FixKelvinBreakAccounts::end_evaluation()
+{
+  const int nall = atom->nlocal + atom->nghost;
+  for (int i = 0; i < nall; i++) heat[i] += heat_last[i];
+}
+
 /* ----------------------------------------------------------------------
    Ghost rows collect newton_bond contributions (bond loop, seed cuts).  The
    ghosts of one neighbor build stay the same atoms until the next one, so the

@@ -71,18 +71,16 @@ class FixKelvinBreakAccounts : public Fix, public KelvinBreakListener {
   // the integrator stage of the force evaluation that runs (KelvinScheme::Stage)
   int stage() const;
   // the bond style's force loop books every evaluation's dashpot work through this:
-  // added whole to heat and to heat_last (cleared by begin_evaluation); the part of
+  // into heat_last (cleared by begin_evaluation), which end_evaluation adds whole to
+  // heat, in one pass (one scattered update per bond end instead of two); the part of
   // heat_last not booked yet (pending_weight) is subtracted when the books are read
   struct HeatSink {
-    double *heat, *last;
-    void add(int i, double q) const
-    {
-      heat[i] += q;
-      last[i] += q;
-    }
+    double *last;
+    void add(int i, double q) const { last[i] += q; }
   };
-  HeatSink heat_sink() const { return {heat, heat_last}; }
-  void begin_evaluation();                            // called by the bond before each
+  HeatSink heat_sink() const { return {heat_last}; }
+  void begin_evaluation();    // called by the bond before each force evaluation
+  void end_evaluation();      // ... and after it
   // local atom i leaves the strip (fix kelvin/break/window): its books go into the
   // totals of atoms gone, and its rows start empty
   void retire(int i);

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import pathlib
+
 import numpy as np
 import pytest
 
@@ -188,12 +190,13 @@ def test_bad_bond_coeff(lmp, tmp_path, coeffs, message):
 
 
 @pytest.mark.parametrize("args,message", [
-    ("foo", "unknown keyword foo; allowed keywords are break, virial and substep"),
+    ("foo", "unknown keyword foo; allowed keywords are break, virial, substep and simd"),
     ("break sometimes", "break = sometimes is not allowed; use both, tension or off"),
     ("virial partial", "virial = partial is not allowed; use total or elastic"),
     ("break", "keyword break needs a value"),
     ("substep maybe", "substep = maybe is not allowed; use yes or no"),
     ("break both substep", "keyword substep needs a value: yes or no"),
+    ("simd avx", "simd = avx is not allowed; use yes or no"),
 ])
 def test_bad_bond_style_keywords(lmp, tmp_path, args, message):
     lattice_deck(lmp, tmp_path)
@@ -234,3 +237,73 @@ def test_per_atom_books_sum_to_the_totals(lmp, tmp_path, newton):
     assert per_atom[:, 0].sum() == pytest.approx(d[0], rel=1e-12)
     assert per_atom[:, 1].sum() == pytest.approx(d[1], rel=1e-12)
     assert per_atom[:, 2].sum() == pytest.approx(2 * d[2], rel=1e-12)  # both atoms count a bond
+
+
+# ---- the packed bond kernel: the AVX2 build and the generic one give the same bits ------
+
+def _cpu_has_avx2() -> bool:
+    try:
+        return " avx2" in pathlib.Path("/proc/cpuinfo").read_text()
+    except OSError:
+        return False
+
+
+FCC_3D = """
+units lj
+dimension 3
+atom_style bond
+boundary p p p
+newton {newton}
+comm_modify vel yes
+atom_modify map array
+lattice fcc 1.4142136
+region box block 0 5 0 5 0 5
+create_box 1 box bond/types 1 extra/bond/per/atom 12 extra/special/per/atom 12
+create_atoms 1 box
+mass 1 1.0
+bond_style kelvin/break {style}
+bond_coeff 1 1.0 1.0 0.3 0.1
+pair_style zero 1.5
+pair_coeff * *
+special_bonds lj/coul 0.0 1.0 1.0
+create_bonds many all all 1 0.99 1.01
+pair_style none
+special_bonds lj/coul 1.0 1.0 1.0
+velocity all create 0.03 4928 dist gaussian mom yes rot no loop geom
+fix nve all nve
+timestep 0.002
+"""
+
+
+def _kernel_run(tmp_path, simd, newton, dim):
+    from viscocrack.workflows import open_lammps
+
+    log = tmp_path / f"log.{dim}d.{newton.replace(' ', '')}.{simd}"
+    lmp = open_lammps(log=log)
+    if dim == 2:
+        thermal_lattice(lmp, tmp_path, T=0.03, eta0=0.3, dt=0.002, style_args=f"simd {simd}",
+                        newton=newton)
+    else:
+        lmp.commands_string(FCC_3D.format(newton=newton, style=f"simd {simd}"))
+        energy_thermo(lmp)
+    lmp.command("run 1500")
+    out = sorted_atoms(lmp, "x"), sorted_atoms(lmp, "v"), books(lmp)
+    lmp.close()
+    return out, log.read_text()
+
+
+@pytest.mark.parametrize("dim,newton", [(2, "on off"), (2, "on on"), (3, "on off")])
+def test_packed_kernel_gives_the_generic_bits(tmp_path, dim, newton):
+    """simd yes (AVX2 lanes where the CPU has them) and simd no (the generic build) give
+    bit-identical positions, velocities and books through a run in which bonds break.
+    The AVX2 build has no FMA, whose rounding would differ."""
+    (x1, v1, d1), log1 = _kernel_run(tmp_path, "yes", newton, dim)
+    (x0, v0, d0), log0 = _kernel_run(tmp_path, "no", newton, dim)
+    assert "generic bond kernel" in log0
+    if not _cpu_has_avx2():
+        pytest.skip("this CPU has no AVX2: both runs used the generic kernel")
+    assert "avx2 bond kernel" in log1
+    assert d1[2] > 10  # bonds broke, so the break path ran in both
+    assert np.array_equal(x1, x0)
+    assert np.array_equal(v1, v0)
+    assert np.array_equal(d1, d0)

@@ -16,7 +16,8 @@ import pytest
 from conftest import read_events
 from viscocrack.workflows.params import CrackParams
 from viscocrack.workflows.run import resume_crack, run_crack
-from viscocrack.workflows.rundir import RunDirError, first_step, last_step
+from viscocrack.workflows.rundir import (RunDirError, first_step, last_step, restart_files,
+                                         restart_step)
 
 P = dict(W=50, L=100, tmax=800.0, dump_every=1000, restart_every=1000)
 
@@ -41,12 +42,15 @@ def runs(tmp_path_factory):
     ref = run_crack(CrackParams(**P), base / "ref", progress=False)
     _kill_after_restart(base / "cut")
     killed_at = last_step(base / "cut" / "log.lammps")
+    # the steps of the restart files the kill left (None: cut while being written); the
+    # resumed run overwrites them
+    left = [restart_step(f) for f in restart_files(base / "cut")]
     resumed = resume_crack(base / "cut", progress=False)
-    return base, ref, resumed, killed_at
+    return base, ref, resumed, (killed_at, left)
 
 
 def test_the_resumed_part_reads_the_restart_and_starts_at_its_step(runs):
-    base, ref, s, killed_at = runs
+    base, ref, s, (killed_at, left) = runs
     cut = base / "cut"
     log = (cut / "log.resume.1.lammps").read_text()
     commands = [ln.split()[0] for ln in log.splitlines() if ln.strip()]
@@ -54,15 +58,17 @@ def test_the_resumed_part_reads_the_restart_and_starts_at_its_step(runs):
     start = first_step(cut / "log.resume.1.lammps")
     assert start > 0 and start % P["restart_every"] == 0
     assert start <= killed_at < last_step(cut / "log.resume.1.lammps")
-    # the file it read is the newest: the last restart step before the kill
+    # the file it read is the newest readable one the kill left: at the last restart step
+    # before the kill, or the one before it if the kill cut that file while it was written
     part = json.loads((cut / "run.json").read_text())["segments"][1]
     assert part["resumed_from"] == start and part["restart"].startswith("crack.restart.")
+    assert start == max(step for step in left if step is not None)
     every = P["restart_every"]
-    assert start in (killed_at // every * every, (killed_at // every + 1) * every)
+    assert killed_at // every * every - every <= start
 
 
 def test_the_resumed_run_runs_only_the_steps_left_and_counts_them_once(runs):
-    base, ref, s, killed_at = runs
+    base, ref, s, (killed_at, _) = runs
     cut = base / "cut"
     run = json.loads((cut / "run.json").read_text())
     assert len(run["segments"]) == 2
