@@ -267,3 +267,42 @@ def test_universe_errors(strip_run, tmp_path):
     bad.write_text("not a dump\n")
     with pytest.raises(ValueError, match=r"LAMMPS dump file .*bad\.dump"):
         universe(d / "strip.data", bad)
+
+
+# ---- the completeness check of a dump reads it line by line -----------------------------
+
+def _synthetic_dump(n_frames, n_atoms):
+    rows = b"".join(b"%d 1 %.6f %.6f 0.0 0.0\n" % (i + 1, 0.5 * i, 0.25 * i)
+                    for i in range(n_atoms))
+    head = (b"ITEM: TIMESTEP\n%d\nITEM: NUMBER OF ATOMS\n%d\nITEM: BOX BOUNDS ff ff pp\n"
+            b"0 10\n0 10\n-0.5 0.5\nITEM: ATOMS id type x y vx vy\n")
+    frames = [head % (100 * k, n_atoms) + rows for k in range(n_frames)]
+    return b"".join(frames), [sum(len(f) for f in frames[:k]) for k in range(n_frames)]
+
+
+def test_dump_check_counts_frames_in_memory_independent_of_the_file(tmp_path):
+    """(started, complete) of whole and cut dumps, with a traced peak far below the file's
+    size (reading the file whole, as before, peaks above it)."""
+    import tracemalloc
+
+    from viscocrack.workflows.fields import check_dump_complete
+
+    data, starts = _synthetic_dump(30, 20000)
+    path = tmp_path / "dump.atoms.lammpstrj"
+    path.write_bytes(data)
+    tracemalloc.start()
+    counts = check_dump_complete(path)
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    assert counts == (30, 30)
+    assert len(data) > 2e7 and peak < 1e6
+    last = starts[-1]
+    for cut, expect in [(len(data) - 1, (30, 29)),     # the last row loses its newline
+                        (len(data) - 200, (30, 29)),   # rows missing
+                        (last + 20, (30, 29)),         # inside the header
+                        (last, (29, 29))]:             # between two frames
+        path.write_bytes(data[:cut])
+        assert check_dump_complete(path) == expect, cut
+    path.write_bytes(b"\n \n")
+    with pytest.raises(ValueError, match="is empty"):
+        check_dump_complete(path)

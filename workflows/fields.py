@@ -65,29 +65,36 @@ def run_thermo(out: pathlib.Path) -> dict:
 
 def check_dump_complete(path):
     """(frames started, frames complete) of a text dump; only the frame layout is
-    read (the numbers are parsed by the reader)."""
+    read, line by line (memory independent of the file's size; the numbers are parsed
+    by the reader).  A frame is complete when all its lines are there and the last
+    one ends."""
+    started = complete = 0
+    content = False
     with open(path, "rb") as fh:
-        text = fh.read()
-    if not text.strip():
+        for line in fh:
+            if not line.strip():
+                continue
+            content = True
+            if not line.startswith(b"ITEM: TIMESTEP"):
+                continue
+            started += 1
+            head = [fh.readline() for _ in range(3)]    # step, ITEM: NUMBER OF ATOMS, n
+            try:
+                n = int(head[2])
+            except ValueError:
+                break
+            last = head[2]
+            for _ in range(5 + n):    # box (4 lines), ITEM: ATOMS, n rows
+                last = fh.readline()
+                if not last:
+                    break
+            if last.endswith((b"\n", b"\r")):
+                complete += 1
+            else:
+                break
+    if not content:
         raise ValueError(f"LAMMPS dump file {str(path)!r} is empty (the run may have "
                          "died before its first dump)")
-    lines = text.splitlines()
-    ends = text.endswith((b"\n", b"\r"))
-    started = complete = 0
-    k = 0
-    while k < len(lines):
-        if not lines[k].startswith(b"ITEM: TIMESTEP"):
-            k += 1
-            continue
-        started += 1
-        try:
-            n = int(lines[k + 3])
-        except (IndexError, ValueError):
-            break
-        end = k + 9 + n
-        if end < len(lines) or (end == len(lines) and ends):
-            complete += 1
-        k = end
     return started, complete
 
 
