@@ -79,8 +79,11 @@ def _read_dump_frame(path, offset, n_atoms, frame):
     lo = np.array(_box_origin(box))
     hi = np.array([float(ln.split()[1]) for ln in box])
     cols = head[8].decode("utf-8", "replace").split()[2:]
+    # parsed in C, without a Python object per number as body.split() makes (a third
+    # of the memory); numpy 2 raises on a malformed number, older numpy stops there and
+    # the count below catches it
     try:
-        values = np.array(body.split(), dtype=float)
+        values = np.fromstring(body, dtype=float, sep=" ")
     except ValueError as exc:
         raise ValueError(f"LAMMPS dump file {str(path)!r}, frame {frame}: malformed "
                          f"frame ({exc})") from None

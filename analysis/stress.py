@@ -602,9 +602,11 @@ class StressField(AnalysisBase):
         R.speed = np.array([r["speed"] for r in rows])
         R.x_edges, R.y_edges = self._xe, self._ye
         R.tip_x_edges, R.tip_y_edges = self._txe, self._tye
-        R.sigma_elastic = np.array([r["g_el"] for r in rows])
-        R.sigma_total = np.array([r["g_tot"] for r in rows])
-        R.count = np.array([r["count"] for r in rows])
+        # the frames' grids are stacked one kind at a time and let go: holding them and
+        # the stacks at once would double the largest arrays of the analysis
+        R.sigma_elastic = np.array([r.pop("g_el") for r in rows])
+        R.sigma_total = np.array([r.pop("g_tot") for r in rows])
+        R.count = np.array([r.pop("count") for r in rows])
         R.cr_elastic = self._cr(R.sigma_elastic)
         R.cr_total = self._cr(R.sigma_total)
         R.tip_sigma_elastic = np.array([r["t_el"] for r in rows])

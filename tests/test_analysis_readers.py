@@ -306,3 +306,27 @@ def test_dump_check_counts_frames_in_memory_independent_of_the_file(tmp_path):
     path.write_bytes(b"\n \n")
     with pytest.raises(ValueError, match="is empty"):
         check_dump_complete(path)
+
+
+def test_dump_frame_parse_and_its_errors(tmp_path):
+    """A frame parses to the numbers of the file, sorted by ID; a malformed number or a
+    short row is an error that names the file and the frame."""
+    from viscocrack.analysis.dump2d import _index_dump, _read_dump_frame
+
+    data, starts = _synthetic_dump(3, 50)
+    path = tmp_path / "d.lammpstrj"
+    path.write_bytes(data)
+    offsets, steps, cols = _index_dump(path, 50)
+    assert list(steps) == [0, 100, 200] and list(offsets) == starts
+    names, table, lo, hi = _read_dump_frame(path, offsets[1], 50, 1)
+    assert names == ["id", "type", "x", "y", "vx", "vy"]
+    assert np.array_equal(table[:, 0], np.arange(1, 51)) and table[7, 2] == 3.5
+    for old, new, why in [(b"8 1 3.500000", b"8 1 3.5x0000", "frame 1: malformed frame"),
+                          (b"8 1 3.500000 1.750000 0.0 0.0\n", b"8 1 3.500000 1.750000 0.0\n",
+                           "frame 1: rows do not all have 6 columns")]:
+        frame = data[starts[1]:starts[2]]
+        assert old in frame
+        path.write_bytes(data[:starts[1]] + frame.replace(old, new, 1) + data[starts[2]:])
+        with pytest.raises(ValueError, match=why) as exc:
+            _read_dump_frame(path, offsets[1], 50, 1)
+        assert str(path) in str(exc.value)
