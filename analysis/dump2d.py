@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
+
 def _box_origin(bound_lines):
     """Box lower corner from the three lines after ``ITEM: BOX BOUNDS``, as
     MDAnalysis's LAMMPSDUMP reader computes it (triclinic bounds included)."""
@@ -22,47 +23,72 @@ def _box_origin(bound_lines):
     return [r[0] for r in rows]
 
 
-def _index_dump(path, n_atoms_data):
-    """Byte offsets, steps and columns of the complete frames of a text dump, read
-    line by line (memory independent of the file's size).  A truncated last frame is
-    left out; a malformed one, or one with another atom count than the data file's,
-    is an error that names the line."""
-    offsets, steps, cols = [], [], None
+def scan_frames(path):
+    """The frames a text dump starts, read line by line (memory independent of the
+    file's size): ``(line_no, offset, head, complete)`` for each, with ``head`` its 9
+    header lines and ``complete`` True when all its rows are there and the last one
+    ends, False when the file ends inside it, None when its header is malformed (no
+    ``ITEM: TIMESTEP`` or no atom count).  The scan stops after a frame that is not
+    complete."""
     with open(path, "rb") as fh:
         line_no = 0
         while True:
-            start = fh.tell()
+            offset = fh.tell()
             line = fh.readline()
             if not line:
-                break
+                return
             line_no += 1
             if not line.strip():
                 continue
             head = [line] + [fh.readline() for _ in range(8)]
             if not head[-1].endswith(b"\n"):
-                break  # truncated inside the frame header
+                yield line_no, offset, head, False    # cut inside the header
+                return
             try:
-                if not line.startswith(b"ITEM: TIMESTEP"):
-                    raise ValueError("expected 'ITEM: TIMESTEP'")
-                step = int(head[1])
-                n = int(head[3])
-                names = head[8].decode("utf-8", "replace").split()[2:]
-            except (ValueError, IndexError) as exc:
-                raise ValueError(
-                    f"LAMMPS dump file {str(path)!r}, line {line_no}: malformed frame ({exc})"
-                ) from None
-            if n != n_atoms_data:
-                raise ValueError(
-                    f"LAMMPS dump file {str(path)!r}, frame at line {line_no}: {n} atoms, "
-                    f"but the data file has {n_atoms_data}"
-                )
-            body = [fh.readline() for _ in range(n)]
-            if n and not body[-1].endswith(b"\n"):
-                break  # truncated last frame: keep the complete ones
-            offsets.append(start)
-            steps.append(step)
-            cols = names
+                n = int(head[3]) if line.startswith(b"ITEM: TIMESTEP") else None
+            except ValueError:
+                n = None
+            if n is None:
+                yield line_no, offset, head, None
+                return
+            last = head[-1]
+            for _ in range(n):
+                last = fh.readline()
+                if not last:
+                    break
+            complete = last.endswith(b"\n")
+            yield line_no, offset, head, complete
+            if not complete:
+                return
             line_no += 8 + n
+
+
+def _index_dump(path, n_atoms_data):
+    """Byte offsets, steps and columns of the complete frames of a text dump
+    (:func:`scan_frames`).  A truncated last frame is left out; a malformed one, or one
+    with another atom count than the data file's, is an error that names the line."""
+    offsets, steps, cols = [], [], None
+    for line_no, offset, head, complete in scan_frames(path):
+        if complete is False:
+            break  # truncated last frame: keep the complete ones
+        try:
+            if not head[0].startswith(b"ITEM: TIMESTEP"):
+                raise ValueError("expected 'ITEM: TIMESTEP'")
+            step = int(head[1])
+            n = int(head[3])
+            names = head[8].decode("utf-8", "replace").split()[2:]
+        except (ValueError, IndexError) as exc:
+            raise ValueError(
+                f"LAMMPS dump file {str(path)!r}, line {line_no}: malformed frame ({exc})"
+            ) from None
+        if n != n_atoms_data:
+            raise ValueError(
+                f"LAMMPS dump file {str(path)!r}, frame at line {line_no}: {n} atoms, "
+                f"but the data file has {n_atoms_data}"
+            )
+        offsets.append(offset)
+        steps.append(step)
+        cols = names
     if not offsets:
         raise ValueError(f"LAMMPS dump file {str(path)!r} has no complete frame")
     return np.array(offsets, dtype=np.int64), np.array(steps, dtype=np.int64), cols

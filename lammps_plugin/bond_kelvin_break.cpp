@@ -100,17 +100,6 @@ void BondKelvinBreak::compute(int eflag, int vflag)
       for (int j = 0; j < 6; j++) vdamp[i][j] = 0.0;
   }
 
-  // the coefficients by type as the gather reads them: row 0 for broken bonds (no force,
-  // never breaks), u_th infinite with break off
-  const int ntypes = atom->nbondtypes;
-  lane_coef.resize(ntypes + 1);
-  lane_coef[0] = Coef{0.0, 1.0, 0.0, INFINITY};
-  for (int t = 1; t <= ntypes; t++)
-    lane_coef[t] = Coef{k[t], r0[t], eta0[t], break_mode == BREAK_OFF ? INFINITY : uth[t]};
-  coef_uniform = ntypes >= 1;
-  for (int t = 2; t <= ntypes; t++)
-    if (k[t] != k[1] || r0[t] != r0[1] || eta0[t] != eta0[1]) coef_uniform = 0;
-
   // 2^4 instances; only the fast path (no energy/virial, no damping virial) runs on
   // most steps
   const int nb = force->newton_bond, d2 = domain->dimension == 2;
@@ -672,6 +661,18 @@ void BondKelvinBreak::init_style()
   if (name != terms_name && comm->me == 0)
     utils::logmesg(lmp, "bond style kelvin/break: {} bond kernel\n", name);
   terms_name = name;
+
+  // the coefficients by type as the gather reads them (set by bond_coeff, read_restart;
+  // LAMMPS initializes the bond style after either): row 0 for broken bonds (no force,
+  // never breaks), u_th infinite with break off
+  const int ntypes = atom->nbondtypes;
+  lane_coef.resize(ntypes + 1);
+  lane_coef[0] = Coef{0.0, 1.0, 0.0, INFINITY};
+  for (int t = 1; t <= ntypes; t++)
+    lane_coef[t] = Coef{k[t], r0[t], eta0[t], break_mode == BREAK_OFF ? INFINITY : uth[t]};
+  coef_uniform = ntypes >= 1;
+  for (int t = 2; t <= ntypes; t++)
+    if (k[t] != k[1] || r0[t] != r0[1] || eta0[t] != eta0[1]) coef_uniform = 0;
 
   if (!comm->ghost_velocity)
     error->all(FLERR,

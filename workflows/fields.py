@@ -14,6 +14,7 @@ from MDAnalysis.analysis.results import Results
 
 from viscocrack.analysis import theory
 from viscocrack.analysis.columns import DUMP_COLUMNS
+from viscocrack.analysis.dump2d import scan_frames
 from viscocrack.analysis.energy import energy_budget
 from viscocrack.analysis.figures import (plot_cotterell_rice, plot_energy_budget, plot_heat_map,
                                          plot_stress_maps)
@@ -64,35 +65,13 @@ def run_thermo(out: pathlib.Path) -> dict:
 
 
 def check_dump_complete(path):
-    """(frames started, frames complete) of a text dump; only the frame layout is
-    read, line by line (memory independent of the file's size; the numbers are parsed
-    by the reader).  A frame is complete when all its lines are there and the last
-    one ends."""
+    """(frames started, frames complete) of a text dump (:func:`scan_frames`: only the
+    frame layout is read, line by line; the numbers are parsed by the reader)."""
     started = complete = 0
-    content = False
-    with open(path, "rb") as fh:
-        for line in fh:
-            if not line.strip():
-                continue
-            content = True
-            if not line.startswith(b"ITEM: TIMESTEP"):
-                continue
-            started += 1
-            head = [fh.readline() for _ in range(3)]    # step, ITEM: NUMBER OF ATOMS, n
-            try:
-                n = int(head[2])
-            except ValueError:
-                break
-            last = head[2]
-            for _ in range(5 + n):    # box (4 lines), ITEM: ATOMS, n rows
-                last = fh.readline()
-                if not last:
-                    break
-            if last.endswith((b"\n", b"\r")):
-                complete += 1
-            else:
-                break
-    if not content:
+    for *_, ok in scan_frames(path):
+        started += 1
+        complete += ok is True
+    if not started:
         raise ValueError(f"LAMMPS dump file {str(path)!r} is empty (the run may have "
                          "died before its first dump)")
     return started, complete
