@@ -438,7 +438,10 @@ template <int EVFLAG, int NEWTON_BOND, int VDAMP, int TWO_D> void BondKelvinBrea
           a[0] += vxx; a[1] += vyy; a[2] += vzz; a[3] += vxy; a[4] += vxz; a[5] += vyz;
         }
       }
-      if (delay >= 0.0) process_broken(n, i1, i2, r, dr, 0, delay);
+      if (delay >= 0.0) {
+        const double f1[3] = {delx * fbond, dely * fbond, delz * fbond};
+        process_broken(n, i1, i2, r, dr, 0, delay, f1);
+      }
     }
   }
   flush();
@@ -469,7 +472,7 @@ void BondKelvinBreak::cut_bond(int n)
 ------------------------------------------------------------------------- */
 
 void BondKelvinBreak::process_broken(int n, int i1, int i2, double r, double dr, int cut,
-                                     double delay)
+                                     double delay, const double *f1)
 {
   int **bondlist = neighbor->bondlist;
   const int type = bondlist[n][2];
@@ -533,6 +536,8 @@ void BondKelvinBreak::process_broken(int n, int i1, int i2, double r, double dr,
   rec.energy = ub;
   rec.heat = qb;
   rec.delay = delay >= 0.0 ? delay : 0.0;
+  // f1: the force on i1 (deposit's convention), -f1 on i2
+  for (int c = 0; c < 3; c++) rec.flo[c] = f1 ? (lo == i1 ? f1[c] : -f1[c]) : 0.0;
   for (auto l : listeners) l->bond_broken(rec);
 }
 

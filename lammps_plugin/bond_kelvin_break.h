@@ -98,7 +98,8 @@ class BondKelvinBreak : public Bond {
   int yes_no(int narg, char **arg, int iarg);
   // the one break hook: remove bond n for good and tell every listener
   // delay: time from the threshold crossing to this evaluation (substep), < 0 if unknown
-  void process_broken(int n, int i1, int i2, double r, double dr, int cut, double delay = -1.0);
+  void process_broken(int n, int i1, int i2, double r, double dr, int cut, double delay = -1.0,
+                      const double *f1 = nullptr);
   template <int EVFLAG, int NEWTON_BOND, int VDAMP, int TWO_D> void eval();
   void watch_stretch();
 };

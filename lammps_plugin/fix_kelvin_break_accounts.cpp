@@ -17,8 +17,10 @@
 #include "output.h"
 #include "update.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <vector>
 
 using namespace LAMMPS_NS;
 using namespace FixConst;
@@ -32,11 +34,15 @@ static constexpr int NPACK = 7;
 static constexpr int NREVERSE = 4;
 // first value of the global restart data since the format that keeps the time
 static constexpr double RESTART_FORMAT2 = -1000002.0;
+// ... and since the format that keeps the last forces of the crossing breaks (kicks)
+static constexpr double RESTART_FORMAT3 = -1000003.0;
+static constexpr int NKICK = 5;
 
 FixKelvinBreakAccounts::FixKelvinBreakAccounts(LAMMPS *_lmp, int narg, char **arg) :
     Fix(_lmp, narg, arg), heat(nullptr), heat_last(nullptr), broken(nullptr), heun(nullptr),
     pending_weight(0.0), retired{0.0, 0.0, 0.0}, dvkick(nullptr), vtmp(nullptr), vsave(nullptr), nmax_tmp(0),
-    kick_step(-1), swapped(0), capture(0), continuation(0), ghosts_dirty(0), broke_here(0),
+    kick_step(-1), kicks_step(-1), kicks_global(0), swapped(0), capture(0), continuation(0),
+    ghosts_dirty(0), broke_here(0),
     partial_topology(0)
 {
   if (narg != 3) error->all(FLERR, "Fix KELVIN/BREAK/ACCOUNTS takes no arguments");
@@ -110,6 +116,53 @@ void FixKelvinBreakAccounts::bond_broken(const KelvinBreakRecord &b)
   }
   ghosts_dirty = 1;
   broke_here = 1;
+
+  if (!b.record || (b.flo[0] == 0.0 && b.flo[1] == 0.0 && b.flo[2] == 0.0)) return;
+  if (kicks_step != update->ntimestep || kicks_global) kicks.clear();
+  kicks_step = update->ntimestep;
+  kicks_global = 0;
+  kicks.insert(kicks.end(), {(double) b.lo, (double) b.hi, b.flo[0], b.flo[1], b.flo[2]});
+}
+
+/* ----------------------------------------------------------------------
+   the setup evaluation of a continued run (continuation) repeats the last
+   evaluation of the step it starts at, but the bonds that broke at their
+   crossing in that step are gone: their weighted last force, which drove
+   the step's second half kick, must drive the first half kick of the next
+   step too, as it did in the uninterrupted run
+------------------------------------------------------------------------- */
+
+void FixKelvinBreakAccounts::share_kicks()
+{
+  if (kicks_global) return;
+  const int nmine = (kicks_step == update->ntimestep) ? (int) kicks.size() : 0;
+  std::vector<int> counts(comm->nprocs), displs(comm->nprocs, 0);
+  MPI_Allgather(&nmine, 1, MPI_INT, counts.data(), 1, MPI_INT, world);
+  int nall = 0;
+  for (int p = 0; p < comm->nprocs; p++) {
+    displs[p] = nall;
+    nall += counts[p];
+  }
+  std::vector<double> all(nall);
+  MPI_Allgatherv(kicks.data(), nmine, MPI_DOUBLE, all.data(), counts.data(), displs.data(),
+                 MPI_DOUBLE, world);
+  kicks.swap(all);
+  kicks_step = update->ntimestep;
+  kicks_global = 1;
+}
+
+void FixKelvinBreakAccounts::add_kicks()
+{
+  if (kicks_step != update->ntimestep) return;
+  double **f = atom->f;
+  const int nlocal = atom->nlocal;
+  for (std::size_t m = 0; m + NKICK <= kicks.size(); m += NKICK) {
+    const int ilo = atom->map((tagint) kicks[m]), ihi = atom->map((tagint) kicks[m + 1]);
+    for (int c = 0; c < 3; c++) {
+      if (ilo >= 0 && ilo < nlocal) f[ilo][c] += kicks[m + 2 + c];
+      if (ihi >= 0 && ihi < nlocal) f[ihi][c] -= kicks[m + 2 + c];
+    }
+  }
 }
 
 /* ----------------------------------------------------------------------
@@ -241,11 +294,18 @@ void FixKelvinBreakAccounts::setup_pre_force(int)
     for (int i = 0; i < nlocal; i++) heat[i] -= pending_weight * heat_last[i];
   }
   pending_weight = 0.0;
+  if (continuation) {
+    // the last evaluation's heat, pending from here as before the run ended (the setup
+    // evaluation repeats it, without the bonds that broke in it); vtmp is free until
+    // the next post_force
+    grow_tmp();
+    for (int i = 0; i < nlocal; i++) vtmp[i][0] = heat_last[i];
+  }
   clear_last();
   if (!continuation) return;
+  share_kicks();
 
   // dashpots of the setup evaluation see v(n) - dv = v(n-1/2), as in the step that made f(n)
-  grow_tmp();
   double **v = atom->v;
   const int nall = nlocal + atom->nghost;
   for (int i = 0; i < nall; i++)
@@ -265,6 +325,7 @@ void FixKelvinBreakAccounts::setup(int)
       for (int c = 0; c < 3; c++) v[i][c] = vsave[i][c];
     swapped = 0;
   }
+  if (continuation) add_kicks();
   if (heun) {
     // the setup evaluation is the first of the next step, booked at its end
     pending_weight = KelvinScheme::pending_weight(KelvinScheme::HEUN_END);
@@ -273,8 +334,12 @@ void FixKelvinBreakAccounts::setup(int)
   const int nall = atom->nlocal + atom->nghost;
   if (continuation) {
     // the setup evaluation repeats the last one of the previous run, whose 1/4 is
-    // still pending: book none of it again
+    // still pending: book none of it again, and keep that one's heat_last (ghost rows
+    // were summed into their owners before it was saved)
     for (int i = 0; i < nall; i++) heat[i] -= heat_last[i];
+    const int nlocal = atom->nlocal;
+    for (int i = 0; i < nlocal; i++) heat_last[i] = vtmp[i][0];
+    for (int i = nlocal; i < nall; i++) heat_last[i] = 0.0;
   } else {
     // the setup evaluation of a fresh run books 1/4, pending until the first step's
     // evaluation (at step 0 no work has been done yet)
@@ -340,21 +405,39 @@ void FixKelvinBreakAccounts::write_restart(FILE *fp)
   // called on every rank: the books of atoms gone are summed, proc 0 writes
   double gone[NPUBLIC];
   MPI_Allreduce(retired, gone, NPUBLIC, MPI_DOUBLE, MPI_SUM, world);
+  // the crossing breaks of this step, from every rank
+  // (global ones from proc 0 only)
+  const int nmine = (kicks_step == update->ntimestep && (!kicks_global || comm->me == 0))
+      ? (int) kicks.size() : 0;
+  std::vector<int> counts(comm->nprocs), displs(comm->nprocs, 0);
+  MPI_Gather(&nmine, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, world);
+  int nall = 0;
+  for (int p = 0; p < comm->nprocs; p++) {
+    displs[p] = nall;
+    nall += counts[p];
+  }
+  // format 3 (a tag first; format 1, without it, starts with kick_step >= -1): the
+  // simulation time and step too, which LAMMPS 2021 does not keep in restart files,
+  // then the number of values of the crossing breaks and the values
+  const int nhead = 6 + NPUBLIC;
+  std::vector<double> list(comm->me == 0 ? nhead + nall : 0);
+  MPI_Gatherv(kicks.data(), nmine, MPI_DOUBLE, comm->me == 0 ? list.data() + nhead : nullptr,
+              counts.data(), displs.data(), MPI_DOUBLE, 0, world);
   if (comm->me != 0) return;
-  // format 2 (a tag first; format 1, without it, starts with kick_step >= -1): the
-  // simulation time and step too, which LAMMPS 2021 does not keep in restart files
   const double now = update->atime + (update->ntimestep - update->atimestep) * update->dt;
-  double list[5 + NPUBLIC] = {RESTART_FORMAT2, (double) kick_step, pending_weight,
-                              gone[0], gone[1], gone[2], now, (double) update->ntimestep};
-  int size = sizeof(list);
+  const double head[nhead] = {RESTART_FORMAT3, (double) kick_step, pending_weight, gone[0],
+                              gone[1], gone[2], now, (double) update->ntimestep, (double) nall};
+  std::copy(head, head + nhead, list.begin());
+  int size = (int) (list.size() * sizeof(double));
   fwrite(&size, sizeof(int), 1, fp);
-  fwrite(list, sizeof(double), 5 + NPUBLIC, fp);
+  fwrite(list.data(), sizeof(double), list.size(), fp);
 }
 
 void FixKelvinBreakAccounts::restart(char *buf)
 {
   auto list = (double *) buf;
-  const int v2 = list[0] == RESTART_FORMAT2;
+  const int v3 = list[0] == RESTART_FORMAT3;
+  const int v2 = v3 || list[0] == RESTART_FORMAT2;
   if (v2) list++;
   kick_step = (bigint) list[0];
   pending_weight = list[1];
@@ -365,6 +448,14 @@ void FixKelvinBreakAccounts::restart(char *buf)
   // time the file was written at, if this is that step and LAMMPS has not done so itself
   const double saved = list[2 + NPUBLIC];
   const auto step = (bigint) list[3 + NPUBLIC];
+  kicks.clear();
+  kicks_step = -1;
+  if (v3) {
+    const auto n = (std::size_t) list[4 + NPUBLIC];
+    kicks.assign(list + 5 + NPUBLIC, list + 5 + NPUBLIC + n);
+    kicks_step = step;
+    kicks_global = 1;    // every rank reads the same global data
+  }
   const double now = update->atime + (update->ntimestep - update->atimestep) * update->dt;
   if (update->ntimestep == step && std::fabs(now - saved) > 1e-12 * std::fabs(saved)) {
     update->atime = saved;

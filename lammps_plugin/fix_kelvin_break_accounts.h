@@ -15,6 +15,8 @@
 #include "fix.h"
 #include "kelvin_break_listener.h"
 
+#include <vector>
+
 namespace LAMMPS_NS {
 
 class FixViscocrackHeun;
@@ -98,6 +100,14 @@ class FixKelvinBreakAccounts : public Fix, public KelvinBreakListener {
   double **vsave;     // v(n) saved around the setup evaluation
   int nmax_tmp;
   bigint kick_step;    // step at which dvkick is valid, -1 if none
+  // the bonds that broke at their crossing in step kicks_step, NKICK values each (IDs lo,
+  // hi, the force on lo): their weighted last force is in f of that step, but a setup
+  // evaluation at that step (a resumed or continued run) no longer sees them
+  std::vector<double> kicks;
+  bigint kicks_step;
+  int kicks_global;    // kicks holds every rank's breaks (read from a restart, or shared)
+  void share_kicks();    // make kicks global (collective)
+  void add_kicks();      // ... so they are added to the setup evaluation's forces
   int swapped, capture, continuation;
   int ghosts_dirty;    // ghost rows may hold values not yet summed into their owners
   int broke_here;      // a bond broke on this rank since init (LAMMPS before 4 May 2022)

@@ -29,6 +29,8 @@ struct KelvinBreakRecord {
   double energy;          // elastic energy that leaves with the bond (books)
   double heat;            // dashpot work of its last evaluation not booked yet (books)
   double delay;           // time since it crossed its threshold (substep yes), else 0
+  double flo[3];          // force its last (weighted) evaluation put on atom lo, -flo on
+                          // atom hi: nonzero only when it breaks at the crossing
 };
 
 class KelvinBreakListener {

@@ -166,6 +166,75 @@ def test_two_runs_equal_one(lmp, tmp_path):
     assert np.max(np.abs(d)) < 1e-12
 
 
+
+def _step_of_a_crossing_break(tmp_path, after=40, within=100):
+    """The first step after ``after`` at which a bond of the substep-yes thermal lattice
+    breaks (its weighted last force is in that step's f)."""
+    from viscocrack.workflows import open_lammps
+
+    probe = open_lammps()
+    thermal_lattice(probe, tmp_path, T=0.02, eta0=1.0, dt=0.01, style_args="substep yes")
+    probe.command(f"run {after}")
+    n0 = books(probe)[2]
+    for _ in range(within):
+        probe.command("run 1 pre no post no")
+        if books(probe)[2] > n0:
+            break
+    step = probe.extract_global("ntimestep")
+    probe.close()
+    assert step < after + within
+    return step
+
+
+@pytest.mark.parametrize("split", ["restart", "two runs"])
+def test_a_continuation_at_a_crossing_break_step_is_exact(tmp_path, split):
+    """With substep yes a bond that breaks at step N gives that step's f a weighted last
+    force, which drives the first half kick of step N+1 too; a run continued at N (from a
+    restart written at N, or a second run command) recomputes f(N) without the bond and
+    must add that force back (the restart keeps it), and book that step's dashpot heat as
+    the run left it: positions as the uninterrupted run to 1e-12.  Without it they differ by about 1e-6 (the resumed crack of test_resume
+    broke one step early)."""
+    from viscocrack.workflows import open_lammps
+
+    n = _step_of_a_crossing_break(tmp_path)
+
+    def start(lmp):
+        thermal_lattice(lmp, tmp_path, T=0.02, eta0=1.0, dt=0.01, style_args="substep yes")
+
+    ref = open_lammps()
+    start(ref)
+    ref.command(f"run {n + 300}")
+    x_ref, d_ref = sorted_atoms(ref, "x")[:, :2], books(ref)
+    ref.close()
+
+    first = open_lammps()
+    start(first)
+    first.command(f"run {n}")
+    d_at = books(first)
+    if split == "two runs":
+        second = first
+    else:
+        first.command(f"write_restart {tmp_path / 'at_break.restart'}")
+        first.close()
+        second = open_lammps()
+        second.command(f"read_restart {tmp_path / 'at_break.restart'}")
+        second.command("comm_modify vel yes")
+        second.command("fix nve all nve")
+        second.command("fix 2d all enforce2d")
+        energy_thermo(second)
+    # the books at step N as the run left them (the heat of f(N) still pending 1/4)
+    second.command("run 0 post no")
+    assert books(second) == pytest.approx(d_at, rel=1e-12)
+    second.command("run 300")
+    x, d = sorted_atoms(second, "x")[:, :2], books(second)
+    second.close()
+    assert d_ref[2] > d_at[2] > 0
+    box = np.array([16 * np.sqrt(3) / 2, 16.0])
+    dx = x - x_ref
+    dx -= box * np.round(dx / box)
+    assert np.max(np.abs(dx)) < 1e-12
+    assert d == pytest.approx(d_ref, rel=1e-10)
+
 # ---- bad input: LAMMPS errors that name the command, the value and the range ----------
 
 BAD_COEFFS = [

@@ -123,3 +123,44 @@ def test_books_per_atom_add_up_through_a_halted_run(tmp_path):
     ref = results[(1, "off")]
     assert ref[4] > 50
     assert results[(2, "on")] == pytest.approx(ref, rel=1e-9)
+
+
+# Breaking at the crossing (substep yes): a restart written at a step in which bonds broke
+# keeps their weighted last force, which the resumed run (other rank count, either newton)
+# adds to its setup forces; the books and the breaks are those of the uninterrupted run.
+SUB = SCENE.replace("bond_style kelvin/break", "bond_style kelvin/break substep yes")
+RESUMED = "\n".join(preamble("p p p", newton="off {newton}")[:-1]) + """
+read_restart at_break.restart
+fix nve all nve
+fix 2d all enforce2d
+compute kb all kelvin/break
+fix ev all kelvin/break/events 50 events.txt append yes
+run {left}
+""" + RESULT
+
+
+@pytest.mark.mpi
+@pytest.mark.skipif(NPROC < 2, reason="needs 2 cores")
+def test_a_restart_at_a_crossing_break_step_resumes_exactly_on_other_ranks(tmp_path):
+    total = 1000
+    ref_dir = tmp_path / "ref"
+    ref_dir.mkdir()
+    write_periodic_data(build_periodic(24, 24), ref_dir / "lat.data")
+    proc = run_lmp(SUB.format(newton="on") + f"fix ev all kelvin/break/events 50 events.txt\n"
+                   f"run {total}\n" + RESULT, ref_dir)
+    ref = np.array([ln for ln in proc.stdout.splitlines() if ln.startswith("RESULT")][-1]
+                   .split()[1:], dtype=float)
+    ev_ref = read_events(ref_dir / "events.txt")
+    n = int(ev_ref[ev_ref[:, 0] >= 300, 0][0])      # a step at which bonds broke
+    for np_, newton in [(2, "off"), (2, "on")]:
+        d = tmp_path / f"np{np_}_{newton}"
+        d.mkdir()
+        write_periodic_data(build_periodic(24, 24), d / "lat.data")
+        run_lmp(SUB.format(newton="on") + "fix ev all kelvin/break/events 50 events.txt\n"
+                f"run {n}\nwrite_restart at_break.restart\n", d)
+        proc = run_lmp(RESUMED.format(newton=newton, left=total - n), d, np_=np_)
+        res = np.array([ln for ln in proc.stdout.splitlines() if ln.startswith("RESULT")][-1]
+                       .split()[1:], dtype=float)
+        ev = read_events(d / "events.txt")
+        assert np.array_equal(ev[:, [0, 2, 3]], ev_ref[:, [0, 2, 3]]), (np_, newton)
+        assert res == pytest.approx(ref, rel=1e-9), (np_, newton)
