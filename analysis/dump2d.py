@@ -9,6 +9,9 @@ in memory (the in-memory route it replaces took about 0.6 KB per atom and frame)
 
 from __future__ import annotations
 
+import io
+import os
+
 import numpy as np
 
 
@@ -25,11 +28,11 @@ def _box_origin(bound_lines):
 
 def scan_frames(path):
     """The frames a text dump starts, read line by line (memory independent of the
-    file's size): ``(line_no, offset, head, complete)`` for each, with ``head`` its 9
-    header lines and ``complete`` True when all its rows are there and the last one
-    ends, False when the file ends inside it, None when its header is malformed (no
-    ``ITEM: TIMESTEP`` or no atom count).  The scan stops after a frame that is not
-    complete."""
+    file's size): ``(line_no, offset, head, end, complete)`` for each, with ``head`` its
+    9 header lines, ``end`` the byte offset after its last row read, and ``complete``
+    True when all its rows are there and the last one ends, False when the file ends
+    inside it, None when its header is malformed (no ``ITEM: TIMESTEP`` or no atom
+    count).  The scan stops after a frame that is not complete."""
     with open(path, "rb") as fh:
         line_no = 0
         while True:
@@ -42,14 +45,14 @@ def scan_frames(path):
                 continue
             head = [line] + [fh.readline() for _ in range(8)]
             if not head[-1].endswith(b"\n"):
-                yield line_no, offset, head, False    # cut inside the header
+                yield line_no, offset, head, fh.tell(), False    # cut inside the header
                 return
             try:
                 n = int(head[3]) if line.startswith(b"ITEM: TIMESTEP") else None
             except ValueError:
                 n = None
             if n is None:
-                yield line_no, offset, head, None
+                yield line_no, offset, head, fh.tell(), None
                 return
             last = head[-1]
             for _ in range(n):
@@ -57,18 +60,34 @@ def scan_frames(path):
                 if not last:
                     break
             complete = last.endswith(b"\n")
-            yield line_no, offset, head, complete
+            yield line_no, offset, head, fh.tell(), complete
             if not complete:
                 return
             line_no += 8 + n
 
 
+_LAYOUTS: dict = {}
+
+
+def frame_layout(path):
+    """:func:`scan_frames` of a dump as a tuple, kept while the file keeps its size and
+    modification time (a report and its analysis read the layout three times; a scan
+    of a 645 MB dump takes 2 s).  The last four files scanned are kept."""
+    st = os.stat(path)
+    key = (os.path.realpath(path), st.st_ino, st.st_size, st.st_mtime_ns)
+    if key not in _LAYOUTS:
+        while len(_LAYOUTS) >= 4:
+            _LAYOUTS.pop(next(iter(_LAYOUTS)))
+        _LAYOUTS[key] = tuple(scan_frames(path))
+    return _LAYOUTS[key]
+
+
 def _index_dump(path, n_atoms_data):
-    """Byte offsets, steps and columns of the complete frames of a text dump
-    (:func:`scan_frames`).  A truncated last frame is left out; a malformed one, or one
-    with another atom count than the data file's, is an error that names the line."""
-    offsets, steps, cols = [], [], None
-    for line_no, offset, head, complete in scan_frames(path):
+    """Byte offsets (start, end), steps and columns of the complete frames of a text
+    dump (:func:`scan_frames`).  A truncated last frame is left out; a malformed one, or
+    one with another atom count than the data file's, is an error that names the line."""
+    offsets, ends, steps, cols = [], [], [], None
+    for line_no, offset, head, end, complete in frame_layout(path):
         if complete is False:
             break  # truncated last frame: keep the complete ones
         try:
@@ -87,36 +106,47 @@ def _index_dump(path, n_atoms_data):
                 f"but the data file has {n_atoms_data}"
             )
         offsets.append(offset)
+        ends.append(end)
         steps.append(step)
         cols = names
     if not offsets:
         raise ValueError(f"LAMMPS dump file {str(path)!r} has no complete frame")
-    return np.array(offsets, dtype=np.int64), np.array(steps, dtype=np.int64), cols
+    frames = np.array([offsets, ends], dtype=np.int64).T
+    return frames, np.array(steps, dtype=np.int64), cols
 
 
-def _read_dump_frame(path, offset, n_atoms, frame):
-    """One frame of a text dump at a byte offset: (column names, rows sorted by atom ID,
-    box lower corner, box upper corner)."""
+def _read_dump_frame(path, span, n_atoms, frame, usecols=None):
+    """One frame of a text dump at byte offsets ``span = (start, end)``: (column names,
+    rows sorted by atom ID, box lower corner, box upper corner).  ``usecols``: only
+    these columns (names; ``id`` is added), parsed 3-5 times faster than all."""
+    start, end = (int(v) for v in span)
     with open(path, "rb") as fh:
-        fh.seek(int(offset))
+        fh.seek(start)
         head = [fh.readline() for _ in range(9)]
-        body = b"".join(fh.readline() for _ in range(n_atoms))
+        body = fh.read(end - fh.tell())    # one read: a loop over lines cost more than parsing
     box = [ln.decode("utf-8", "replace") for ln in head[5:8]]
     lo = np.array(_box_origin(box))
     hi = np.array([float(ln.split()[1]) for ln in box])
     cols = head[8].decode("utf-8", "replace").split()[2:]
-    # parsed in C, without a Python object per number as body.split() makes (a third
-    # of the memory); numpy 2 raises on a malformed number, older numpy stops there and
-    # the count below catches it
+    take = None
+    if usecols is not None:
+        names = ["id"] + [c for c in usecols if c != "id"]
+        take = [cols.index(c) for c in names]
+        cols = names
+    where = f"LAMMPS dump file {str(path)!r}, frame {frame}"
+    # parsed in C by numpy's loadtxt, without a Python object per number (a third of the
+    # memory of body.split()), the same numbers as float() gives
     try:
-        values = np.fromstring(body, dtype=float, sep=" ")
+        table = np.loadtxt(io.BytesIO(body), dtype=float, ndmin=2, usecols=take,
+                           comments=None)
     except ValueError as exc:
-        raise ValueError(f"LAMMPS dump file {str(path)!r}, frame {frame}: malformed "
-                         f"frame ({exc})") from None
-    if values.size != n_atoms * len(cols):
-        raise ValueError(f"LAMMPS dump file {str(path)!r}, frame {frame}: rows do not "
-                         f"all have {len(cols)} columns")
-    table = values.reshape(n_atoms, len(cols))
+        if "number of columns" in str(exc) or "column index" in str(exc):
+            raise ValueError(f"{where}: rows do not all have {len(head[8].split()) - 2} "
+                             "columns") from None
+        raise ValueError(f"{where}: malformed frame ({exc})") from None
+    if table.shape != (n_atoms, len(cols)):
+        raise ValueError(f"{where}: {table.shape[0]} rows of {table.shape[1]} columns, "
+                         f"expected {n_atoms} of {len(cols)}")
     table = table[np.argsort(table[:, cols.index("id")], kind="stable")]
     return cols, table, lo, hi
 
@@ -192,6 +222,19 @@ def _dump2d_reader():
                 for key in self._extra:
                     ts.data[key] = t[:, c[key]].copy()
                 return ts
+
+            def xy_bounds(self, frames=slice(None)):
+                """Lowest and highest (x, y) over the given frames, as their positions
+                hold them (float32), parsing only the id, x and y columns."""
+                lo = hi = None
+                for frame in range(self.n_frames)[frames]:
+                    _, t, _, _ = _read_dump_frame(self.filename, self._offsets[frame],
+                                                  self.n_atoms, frame, usecols=("x", "y"))
+                    xy = t[:, 1:3].astype(np.float32)
+                    a, b = xy.min(axis=0), xy.max(axis=0)
+                    lo = a if lo is None else np.minimum(lo, a)
+                    hi = b if hi is None else np.maximum(hi, b)
+                return lo, hi
 
             def close(self):
                 pass  # every frame opens and closes the file itself

@@ -53,7 +53,7 @@ import numpy as np
 from MDAnalysis.analysis.base import AnalysisBase
 
 from .columns import THERMO
-from .readers import read_thermo
+from .readers import bond_indices, read_thermo
 
 __all__ = ["EnergyBudget", "GripWork", "energy_budget"]
 
@@ -267,7 +267,7 @@ class GripWork(AnalysisBase):
 
     def _prepare(self):
         u = self._u
-        self._bonds = np.asarray(u.bonds.indices, dtype=np.int64)
+        self._bonds = bond_indices(u)
         brk = np.full(len(self._bonds), np.iinfo(np.int64).max)
         ev = self._events
         if ev is not None and len(ev):

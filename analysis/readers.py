@@ -32,6 +32,7 @@ __all__ = [
     "read_thermo",
     "read_thermo_runs",
     "universe",
+    "bond_indices",
     "DATA_ATOM_STYLE",
 ]
 
@@ -583,8 +584,44 @@ def universe(data, dump=None, *, dt=1.0, atom_style=DATA_ATOM_STYLE,
             f"LAMMPS dump file {str(dump)!r} has columns {cols}: need unscaled "
             "x y (and optionally z) positions"
         )
-    u = topo.copy()
+    u = topo    # not a copy: nothing else holds it (a copy took 4 s for 480 000 bonds)
     u.load_new(str(dump), format=_dump2d_reader(), step_dt=float(dt),
                additional_columns=additional_columns)
     u.periodic = dump_periodicity(dump)
     return u
+
+
+def bond_indices(u) -> np.ndarray:
+    """The atom indices of a universe's bonds, as ``u.bonds.indices`` gives them.
+
+    Without the bond group that ``u.bonds`` builds (MDAnalysis makes a per-atom bond
+    dictionary and sorts the bonds as Python tuples: 5 s for 480 000 bonds).
+
+    Parameters
+    ----------
+    u : MDAnalysis.Universe
+
+    Returns
+    -------
+    (B, 2) ndarray of int64
+        One row per bond, lower index first, rows sorted and unique; (0, 2) when the
+        universe has no bonds.
+
+    Examples
+    --------
+    >>> import MDAnalysis as mda
+    >>> u = mda.Universe.empty(4, trajectory=False)
+    >>> u.add_TopologyAttr("bonds", [(2, 1), (0, 1), (2, 3)])
+    >>> bond_indices(u).tolist()
+    [[0, 1], [1, 2], [2, 3]]
+    """
+    try:
+        values = u._topology.bonds.values    # the bonds as (i, j) tuples, i < j
+    except AttributeError:                  # no bonds (or another layout of MDAnalysis)
+        if not hasattr(u, "bonds"):
+            return np.zeros((0, 2), dtype=np.int64)
+        return np.asarray(u.bonds.indices, dtype=np.int64).reshape(-1, 2)
+    if len(values) == 0:
+        return np.zeros((0, 2), dtype=np.int64)
+    pairs = np.sort(np.asarray(values, dtype=np.int64).reshape(-1, 2), axis=1)
+    return np.unique(pairs, axis=0)

@@ -92,7 +92,7 @@ from .checks import positive as _positive
 from .columns import DUMP_COLUMNS
 from .columns import STRESS_DASHPOT as _DASHPOT
 from .columns import STRESS_TOTAL as _TOTAL
-from .readers import Events
+from .readers import Events, bond_indices
 from .tips import TipTrack, tip_track
 from .tstress import TStressFit, fit_t_stress
 from .velocity import tip_velocity
@@ -364,7 +364,8 @@ class StressField(AnalysisBase):
                 f"StressField: the dump lacks the per-atom columns {missing}; need "
                 f"{' '.join(DUMP_COLUMNS)} (inputs/in.crack.lmp dumps them; read the "
                 "dump with readers.universe(..., additional_columns=True))")
-        if len(universe.bonds) == 0:
+        self._bonds = bond_indices(universe)
+        if len(self._bonds) == 0:
             raise ValueError("StressField: the universe has no bonds (need the data file's Bonds)")
 
     # -- setup ------------------------------------------------------------------
@@ -373,7 +374,8 @@ class StressField(AnalysisBase):
         n = u.atoms.n_atoms
         self._types = _types_int(u.atoms)
         self._grip = np.isin(self._types, GRIP_TYPES)
-        bonds = np.asarray(u.bonds.indices, dtype=np.int64)
+        # the universe's bonds now (a moving window's wrap bonds may have been added)
+        bonds = self._bonds = bond_indices(u)
         self._bi, self._bj = bonds[:, 0], bonds[:, 1]
         # the breaks of each bond: its step, time and where (a moving window moves a
         # broken bond's atoms to the front as an intact bond of the same atom IDs, so a
@@ -413,10 +415,17 @@ class StressField(AnalysisBase):
         # travel along the strip
         h = self.bin_size
         lo, hi = x0.min(axis=0), x0.max(axis=0)
-        for ts in u.trajectory[self.start:self.stop:self.step]:
-            xs = ts.positions[:, :2]
-            lo, hi = np.minimum(lo, xs.min(axis=0)), np.maximum(hi, xs.max(axis=0))
-        u.trajectory[0]
+        frames = slice(self.start, self.stop, self.step)
+        if hasattr(u.trajectory, "xy_bounds"):
+            # the 2D dump reader parses only x and y for this (5 times faster)
+            a, b = u.trajectory.xy_bounds(frames)
+            if a is not None:
+                lo, hi = np.minimum(lo, a), np.maximum(hi, b)
+        else:
+            for ts in u.trajectory[frames]:
+                xs = ts.positions[:, :2]
+                lo, hi = np.minimum(lo, xs.min(axis=0)), np.maximum(hi, xs.max(axis=0))
+            u.trajectory[0]
         lo, hi = lo - 2 * h, hi + 2 * h
         self._xe, self._ye = _edges(lo[0], hi[0], h), _edges(lo[1], hi[1], h)
         (wx0, wx1), (wy0, wy1) = self.tip_window

@@ -224,6 +224,22 @@ def test_universe_data_only(strip_run):
     assert np.allclose(u.atoms.positions[:, :2], strip.positions, atol=1e-5)
 
 
+def test_bond_indices_are_the_bond_groups(strip_run):
+    """bond_indices (no bond group built) gives u.bonds.indices, also after the bonds are
+    set anew with added ones, as a moving window's wrap bonds are (fields.py)."""
+    from viscocrack.analysis.readers import bond_indices
+
+    d, strip = strip_run
+    u = universe(d / "strip.data")
+    assert np.array_equal(bond_indices(u), u.bonds.indices)
+    old = [tuple(map(int, b)) for b in u.bonds.indices]
+    u.delete_bonds(old)
+    u.add_bonds(old[5:] + [(7, 0), (3, 40)])
+    got = bond_indices(u)
+    assert np.array_equal(got, u.bonds.indices) and len(got) == len(old) - 3
+    assert [0, 7] in got.tolist() and [3, 40] in got.tolist()
+
+
 @pytest.mark.parametrize("dump", ["traj2d.dump", "traj3d.dump"])
 def test_universe_with_dump(strip_run, dump):
     d, strip = strip_run
@@ -317,7 +333,8 @@ def test_dump_frame_parse_and_its_errors(tmp_path):
     path = tmp_path / "d.lammpstrj"
     path.write_bytes(data)
     offsets, steps, cols = _index_dump(path, 50)
-    assert list(steps) == [0, 100, 200] and list(offsets) == starts
+    assert list(steps) == [0, 100, 200] and list(offsets[:, 0]) == starts
+    assert list(offsets[:-1, 1]) == starts[1:] and offsets[-1, 1] == len(data)
     names, table, lo, hi = _read_dump_frame(path, offsets[1], 50, 1)
     assert names == ["id", "type", "x", "y", "vx", "vy"]
     assert np.array_equal(table[:, 0], np.arange(1, 51)) and table[7, 2] == 3.5

@@ -14,7 +14,7 @@ from MDAnalysis.analysis.results import Results
 
 from viscocrack.analysis import theory
 from viscocrack.analysis.columns import DUMP_COLUMNS
-from viscocrack.analysis.dump2d import scan_frames
+from viscocrack.analysis.dump2d import frame_layout
 from viscocrack.analysis.energy import energy_budget
 from viscocrack.analysis.figures import (plot_cotterell_rice, plot_energy_budget, plot_heat_map,
                                          plot_stress_maps)
@@ -65,10 +65,10 @@ def run_thermo(out: pathlib.Path) -> dict:
 
 
 def check_dump_complete(path):
-    """(frames started, frames complete) of a text dump (:func:`scan_frames`: only the
+    """(frames started, frames complete) of a text dump (:func:`frame_layout`: only the
     frame layout is read, line by line; the numbers are parsed by the reader)."""
     started = complete = 0
-    for *_, ok in scan_frames(path):
+    for *_, ok in frame_layout(path):
         started += 1
         complete += ok is True
     if not started:
