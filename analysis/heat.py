@@ -145,12 +145,16 @@ def temperature_rise(heat, *, m: float = 1.0, K: float = 1.0, a: float = 1.0,
     return q / 2.0, (q / m) * (c_T / ct_lat) ** 2 / c_e
 
 
-def _frame(u, frame):
+def _frame_index(u, frame):
     n = u.trajectory.n_frames
     f = int(frame)
     if not -n <= f < n:
         raise ValueError(f"frame = {frame} is out of range: the dump has {n} frames")
-    return u.trajectory[f % n]
+    return f % n
+
+
+def _frame(u, frame):
+    return u.trajectory[_frame_index(u, frame)]
 
 
 def _edges(lo, hi, h):
@@ -261,8 +265,14 @@ def heating_estimate(universe, *, events=None, frame: int = -1, eta0: float = 1.
         ``Delta T = P / ((sqrt 3/2) kappa d)`` with P = K^2 u_th^2 / eta0 and with the
         largest measured per-node power between the last two frames.
     """
-    ts = _frame(universe, frame)
-    f_idx = ts.frame
+    # the frame before first, so that the trajectory ends at ``frame`` after two reads
+    f_idx = _frame_index(universe, frame)
+    prev = None
+    if f_idx > 0:
+        ts_prev = universe.trajectory[f_idx - 1]
+        if HEAT_COLUMN in ts_prev.data:
+            prev = (np.asarray(ts_prev.data[HEAT_COLUMN], float).copy(), float(ts_prev.time))
+    ts = universe.trajectory[f_idx]
     if HEAT_COLUMN not in ts.data:
         raise ValueError(f"heating_estimate: the dump has no column {HEAT_COLUMN!r}")
     q = np.asarray(ts.data[HEAT_COLUMN], float)
@@ -274,14 +284,11 @@ def heating_estimate(universe, *, events=None, frame: int = -1, eta0: float = 1.
            "frame_time": t_now}
     # power per node between the last two frames (a lower bound of the peak power)
     p_meas = math.nan
-    if f_idx > 0:
-        q_now = q.copy()
-        ts_prev = universe.trajectory[f_idx - 1]
-        dq = q_now - np.asarray(ts_prev.data[HEAT_COLUMN], float)
-        dtime = t_now - float(ts_prev.time)
+    if prev is not None:
+        dq = q - prev[0]
+        dtime = t_now - prev[1]
         if dtime > 0:
             p_meas = float(dq.max() / dtime)
-        universe.trajectory[f_idx]
     faces = np.zeros(len(q), bool)
     crack_len = math.nan
     v = speed

@@ -383,21 +383,27 @@ class StressField(AnalysisBase):
         self._axis_name = "y" if self._along == 1 else "x"
         ev_b, ev_s, ev_t, ev_y = [], [], [], []
         if self.events is not None and len(self.events):
+            # events -> bond rows, by sorted keys (a dict of 2.4 M bonds took 11 s)
             ids = np.asarray(u.atoms.ids, dtype=np.int64)
-            index = {int(k): i for i, k in enumerate(ids)}
-            key = {(int(min(p, q)), int(max(p, q))): b for b, (p, q) in enumerate(bonds)}
-            unknown = 0
-            for s, t, i1, i2, y in zip(self.events.step, self.events.time, self.events.id1,
-                                       self.events.id2, getattr(self.events, self._axis_name)):
-                p, q = index.get(int(i1)), index.get(int(i2))
-                b = key.get((min(p, q), max(p, q))) if p is not None and q is not None else None
-                if b is None:
-                    unknown += 1
-                    continue
-                ev_b.append(b)
-                ev_s.append(int(s))
-                ev_t.append(float(t))
-                ev_y.append(float(y))
+            order = np.argsort(ids, kind="stable")
+            sid = ids[order]
+
+            def index_of(tags):
+                tags = np.asarray(tags, dtype=np.int64)
+                k = np.minimum(np.searchsorted(sid, tags), len(sid) - 1)
+                return order[k], sid[k] == tags
+
+            p, okp = index_of(self.events.id1)
+            q, okq = index_of(self.events.id2)
+            n_at = np.int64(len(ids))
+            keys = bonds[:, 0] * n_at + bonds[:, 1]    # sorted: bond_indices' rows are
+            ek = np.minimum(p, q) * n_at + np.maximum(p, q)
+            k = np.minimum(np.searchsorted(keys, ek), len(keys) - 1)
+            found = okp & okq & (keys[k] == ek)
+            ev_b, ev_s = k[found], np.asarray(self.events.step, dtype=np.int64)[found]
+            ev_t = np.asarray(self.events.time, dtype=float)[found]
+            ev_y = np.asarray(getattr(self.events, self._axis_name), dtype=float)[found]
+            unknown = int((~found).sum())
             if unknown:
                 warnings.warn(f"StressField: {unknown} broken-bond events name no bond of "
                               "the data file; they are ignored", stacklevel=2)

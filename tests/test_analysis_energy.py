@@ -97,6 +97,15 @@ def test_heating_estimate_of_the_run(run_universe, run_dir):
     assert h["peclet"] > 1e3                        # adiabatic: heat stays where it is made
     assert h["steady_delta_T_K_paper_scale"] > 100 * h["delta_T_max_K"]
     assert h["heat_per_length_over_gamma"] > 1      # more heat than surface energy here
+    # the measured power: the largest per-atom heat gain between the last two frames
+    traj = run_universe.trajectory
+    n = traj.n_frames
+    q0, t0 = traj[n - 2].data["c_kba[1]"].copy(), traj[n - 2].time
+    q1, t1 = traj[n - 1].data["c_kba[1]"].copy(), traj[n - 1].time
+    traj[0]
+    h = heating_estimate(run_universe, events=ev, eta0=1.0, u_th=0.1)
+    assert h["power_measured_lattice"] == pytest.approx((q1 - q0).max() / (t1 - t0), rel=1e-12)
+    assert traj.ts.frame == n - 1 and h["frame_time"] == t1     # left at the frame it read
 
 
 def test_fixed_grips_do_no_work(run_universe, run_dir):

@@ -172,8 +172,8 @@ def analyze_fields(run_dir, *, frame="half", bin_size: float = 1.0, r_band=(3.0,
     nf = len(R.time)
     # the frame "half": the tip nearest the middle of the crack's path (the strip's, or
     # of the advance of a run that stops at one: a windowed strip is not the path)
-    y0 = float(u.trajectory[0].positions[:, 1].min())
-    y1 = float(u.trajectory[0].positions[:, 1].max())
+    ys = u.trajectory[0].positions[:, 1]    # one read of frame 0
+    y0, y1 = float(ys.min()), float(ys.max())
     if params.get("advance", 0.0) > 0:
         y1 = y0 + float(params["advance"])
     if frame == "half":
