@@ -65,8 +65,17 @@ target_compile_definitions(viscocrackplugin PRIVATE
   VISCOCRACK_LAMMPS_VERSION_INT=${LAMMPS_VERSION_INT}
   VISCOCRACK_LAMMPS_VERSION_STR="${LAMMPS_VERSION_STR}")
 
+# the analysis's parser of dump frames (analysis/dump2d.py loads it with ctypes; it reads
+# them with numpy's loadtxt, 6 times slower, when this library is missing)
+add_library(viscocrack_dumpparse MODULE analysis/native/dumpparse.cpp)
+set_target_properties(viscocrack_dumpparse PROPERTIES PREFIX "" OUTPUT_NAME "dumpparse"
+  SUFFIX ".so")
+
 if(SKBUILD)
-  # pip install .: the plugin, the package's top-level module and the decks go into the wheel
+  # pip install .: the plugin, the dump parser, the package's top-level module and the
+  # decks go into the wheel
+  # (in a folder that is no Python package: the .so is not an extension module)
+  install(TARGETS viscocrack_dumpparse LIBRARY DESTINATION viscocrack/native)
   configure_file(lammps_plugin/package_init.py.in "${CMAKE_CURRENT_BINARY_DIR}/viscocrack/__init__.py" @ONLY)
   install(TARGETS viscocrackplugin LIBRARY DESTINATION viscocrack/plugins)
   install(FILES "${CMAKE_CURRENT_BINARY_DIR}/viscocrack/__init__.py" DESTINATION viscocrack)

@@ -5,6 +5,8 @@ MDAnalysis's LAMMPSDUMP reader needs a z column; the crack deck's dumps have non
 the frames are indexed once by their byte offsets (:func:`_index_dump`, line by
 line) and each is parsed when visited, so neither the file nor its frames are held
 in memory (the in-memory route it replaces took about 0.6 KB per atom and frame).
+A frame is read in one piece and its numbers parsed by the C++ parser built with the
+plugin (native/dumpparse.cpp: about 50 ns per number), else by numpy's loadtxt (300 ns).
 """
 
 from __future__ import annotations
@@ -115,10 +117,67 @@ def _index_dump(path, n_atoms_data):
     return frames, np.array(steps, dtype=np.int64), cols
 
 
-def _read_dump_frame(path, span, n_atoms, frame, usecols=None):
+_NATIVE = None
+
+
+def _native_parser():
+    """The C++ number parser built with the plugin (analysis/native/dumpparse.cpp), or
+    None when it is not there (a source tree that was not built)."""
+    global _NATIVE
+    if _NATIVE is None:
+        import ctypes
+
+        try:
+            import viscocrack
+
+            lib = ctypes.CDLL(os.path.join(os.path.dirname(viscocrack.__file__), "native",
+                                           "dumpparse.so"))
+            fn = lib.vc_parse_doubles
+        except (OSError, AttributeError, ImportError):
+            fn = False
+        else:
+            fn.restype = ctypes.c_long
+            fn.argtypes = [ctypes.c_char_p, ctypes.c_long, ctypes.c_void_p, ctypes.c_long,
+                           ctypes.POINTER(ctypes.c_long)]
+        _NATIVE = fn
+    return _NATIVE or None
+
+
+def _parse_rows(body, n_atoms, n_cols, where, native=True):
+    """The (n_atoms, n_cols) numbers of a frame's rows (bytes), by the C++ parser when
+    it is there and ``native``, else by numpy's loadtxt: the same correctly rounded
+    doubles.  A token that is no number, or rows of another length, is an error that
+    names ``where``."""
+    fn = _native_parser() if native else None
+    if fn is not None:
+        import ctypes
+
+        out = np.empty(n_atoms * n_cols)
+        stop = ctypes.c_long(0)
+        n = fn(body, len(body), out.ctypes.data, out.size, ctypes.byref(stop))
+        if n == -1:
+            token = body[stop.value:stop.value + 40].split()[0].decode("utf-8", "replace")
+            row = body.count(b"\n", 0, stop.value)
+            raise ValueError(f"{where}: malformed frame (could not convert string "
+                             f"{token!r} to float64 at row {row})")
+        if n != out.size:
+            raise ValueError(f"{where}: rows do not all have {n_cols} columns")
+        return out.reshape(n_atoms, n_cols)
+    try:
+        table = np.loadtxt(io.BytesIO(body), dtype=float, ndmin=2, comments=None)
+    except ValueError as exc:
+        if "number of columns" in str(exc):
+            raise ValueError(f"{where}: rows do not all have {n_cols} columns") from None
+        raise ValueError(f"{where}: malformed frame ({exc})") from None
+    if table.shape != (n_atoms, n_cols):
+        raise ValueError(f"{where}: rows do not all have {n_cols} columns")
+    return table
+
+
+def _read_dump_frame(path, span, n_atoms, frame, usecols=None, native=True):
     """One frame of a text dump at byte offsets ``span = (start, end)``: (column names,
     rows sorted by atom ID, box lower corner, box upper corner).  ``usecols``: only
-    these columns (names; ``id`` is added), parsed 3-5 times faster than all."""
+    these columns (names; ``id`` is added)."""
     start, end = (int(v) for v in span)
     with open(path, "rb") as fh:
         fh.seek(start)
@@ -128,25 +187,12 @@ def _read_dump_frame(path, span, n_atoms, frame, usecols=None):
     lo = np.array(_box_origin(box))
     hi = np.array([float(ln.split()[1]) for ln in box])
     cols = head[8].decode("utf-8", "replace").split()[2:]
-    take = None
+    table = _parse_rows(body, n_atoms, len(cols), f"LAMMPS dump file {str(path)!r}, "
+                        f"frame {frame}", native=native)
     if usecols is not None:
         names = ["id"] + [c for c in usecols if c != "id"]
-        take = [cols.index(c) for c in names]
+        table = table[:, [cols.index(c) for c in names]]
         cols = names
-    where = f"LAMMPS dump file {str(path)!r}, frame {frame}"
-    # parsed in C by numpy's loadtxt, without a Python object per number (a third of the
-    # memory of body.split()), the same numbers as float() gives
-    try:
-        table = np.loadtxt(io.BytesIO(body), dtype=float, ndmin=2, usecols=take,
-                           comments=None)
-    except ValueError as exc:
-        if "number of columns" in str(exc) or "column index" in str(exc):
-            raise ValueError(f"{where}: rows do not all have {len(head[8].split()) - 2} "
-                             "columns") from None
-        raise ValueError(f"{where}: malformed frame ({exc})") from None
-    if table.shape != (n_atoms, len(cols)):
-        raise ValueError(f"{where}: {table.shape[0]} rows of {table.shape[1]} columns, "
-                         f"expected {n_atoms} of {len(cols)}")
     table = table[np.argsort(table[:, cols.index("id")], kind="stable")]
     return cols, table, lo, hi
 
@@ -225,7 +271,7 @@ def _dump2d_reader():
 
             def xy_bounds(self, frames=slice(None)):
                 """Lowest and highest (x, y) over the given frames, as their positions
-                hold them (float32), parsing only the id, x and y columns."""
+                hold them (float32), without setting up a time step per frame."""
                 lo = hi = None
                 for frame in range(self.n_frames)[frames]:
                     _, t, _, _ = _read_dump_frame(self.filename, self._offsets[frame],

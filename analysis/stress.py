@@ -423,7 +423,7 @@ class StressField(AnalysisBase):
         lo, hi = x0.min(axis=0), x0.max(axis=0)
         frames = slice(self.start, self.stop, self.step)
         if hasattr(u.trajectory, "xy_bounds"):
-            # the 2D dump reader parses only x and y for this (5 times faster)
+            # the 2D dump reader's extent sets up no time step per frame
             a, b = u.trajectory.xy_bounds(frames)
             if a is not None:
                 lo, hi = np.minimum(lo, a), np.maximum(hi, b)

@@ -10,7 +10,7 @@ For each strip size W x L (nodes) and each frame count F, one crack run of the d
 scene with dumps (``viscocrack run --tmax T --dump-every D``: F frames over T / dt
 steps) is made once, then ``viscocrack analyze`` runs on it as its own process.  Measured:
 the run's LAMMPS loop time (run.json), the analysis's wall and CPU time and its peak
-resident set (``os.wait4``).  A least-squares fit CPU = c0 + c_atom N + c_frame N F
+resident set (``os.wait4``), the median of ``--repeats`` analyses.  A least-squares fit CPU = c0 + c_atom N + c_frame N F
 (N atoms, F frames) says what grows with what.  Writes ANALYSIS.md and
 analysis_results.json next to this script (or into --out).
 """
@@ -50,16 +50,20 @@ def _timed(cmd, **kw):
     return wall, usage.ru_utime + usage.ru_stime, usage.ru_maxrss * 1024
 
 
-def one_case(W, L, frames, steps, dt, work):
-    """Run the crack with ``frames`` dump frames over ``steps`` steps, then analyse it."""
+def one_case(W, L, frames, steps, dt, work, repeats=1):
+    """Run the crack with ``frames`` dump frames over ``steps`` steps (unless ``work``
+    holds that run finished), then analyse it ``repeats`` times (the median counts)."""
     every = steps // (frames - 1)
     out = work / f"r{W}x{L}_f{frames}"
-    run = [*VISCOCRACK, "run", "--W", W, "--L", L, "--dt", dt, "--tmax", steps * dt,
-           "--dump-every", every, "--restart-every", 10 * steps, "-o", out, "-q",
-           "--overwrite"]
-    _timed([str(c) for c in run])
+    done = (out / "run.json").is_file() and (out / "summary.json").is_file()
+    if not done or json.loads((out / "run.json").read_text()).get("steps") != steps:
+        run = [*VISCOCRACK, "run", "--W", W, "--L", L, "--dt", dt, "--tmax", steps * dt,
+               "--dump-every", every, "--restart-every", 10 * steps, "-o", out, "-q",
+               "--overwrite"]
+        _timed([str(c) for c in run])
     info = json.loads((out / "run.json").read_text())
-    wall, cpu, rss = _timed([*VISCOCRACK, "analyze", str(out), "-q"])
+    times = [_timed([*VISCOCRACK, "analyze", str(out), "-q"]) for _ in range(repeats)]
+    wall, cpu, rss = (float(np.median([t[k] for t in times])) for k in range(3))
     dump = out / "dump.atoms.lammpstrj"
     row = dict(W=W, L=L, atoms=info["n_atoms"], frames=frames, steps=info["steps"],
                run_lammps_s=info["wall_time_s"], analyze_wall_s=wall, analyze_cpu_s=cpu,
@@ -131,7 +135,11 @@ def main(argv=None):
     p.add_argument("--steps", type=int, default=1000, help="steps of each run (default 1000)")
     p.add_argument("--dt", type=float, default=0.05)
     p.add_argument("--out", default=str(HERE), help="folder for ANALYSIS.md and the json")
-    p.add_argument("--work", default=None, help="folder for the runs (default: a temporary one)")
+    p.add_argument("--work", default=None,
+                   help="folder for the runs (default: a temporary one); runs found "
+                        "finished there are analysed again, not rerun")
+    p.add_argument("--repeats", type=int, default=1,
+                   help="analyses of each run; the median counts (default 1)")
     p.add_argument("--report-only", action="store_true",
                    help="rewrite ANALYSIS.md from the analysis_results.json in --out")
     args = p.parse_args(argv)
@@ -153,7 +161,7 @@ def main(argv=None):
         work.mkdir(parents=True, exist_ok=True)
         for W, L in sizes:
             for f in frames:
-                row = one_case(W, L, f, args.steps, args.dt, work)
+                row = one_case(W, L, f, args.steps, args.dt, work, args.repeats)
                 rows.append(row)
                 print(f"{W} x {L}, {f} frames: analyze {row['analyze_wall_s']:.1f} s wall, "
                       f"{row['analyze_cpu_s']:.1f} s CPU, {row['analyze_peak_rss_mb']:.0f} MB; "

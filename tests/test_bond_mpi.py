@@ -126,8 +126,9 @@ def test_books_per_atom_add_up_through_a_halted_run(tmp_path):
 
 
 # Breaking at the crossing (substep yes): a restart written at a step in which bonds broke
-# keeps their weighted last force, which the resumed run (other rank count, either newton)
-# adds to its setup forces; the books and the breaks are those of the uninterrupted run.
+# keeps their weighted last force (gathered from every rank), which the resumed run
+# (another rank count, either newton) adds to its setup forces; the books and the breaks
+# are those of the uninterrupted run.
 SUB = SCENE.replace("bond_style kelvin/break", "bond_style kelvin/break substep yes")
 RESUMED = "\n".join(preamble("p p p", newton="off {newton}")[:-1]) + """
 read_restart at_break.restart
@@ -152,15 +153,18 @@ def test_a_restart_at_a_crossing_break_step_resumes_exactly_on_other_ranks(tmp_p
                    .split()[1:], dtype=float)
     ev_ref = read_events(ref_dir / "events.txt")
     n = int(ev_ref[ev_ref[:, 0] >= 300, 0][0])      # a step at which bonds broke
-    for np_, newton in [(2, "off"), (2, "on")]:
-        d = tmp_path / f"np{np_}_{newton}"
+    keys_ref = {(int(s), int(a), int(b)) for s, a, b in ev_ref[:, [0, 2, 3]]}
+    # (ranks writing the restart, ranks resuming, newton_bond)
+    for np_w, np_, newton in [(1, 2, "off"), (1, 2, "on"), (2, 1, "on")]:
+        d = tmp_path / f"np{np_w}to{np_}_{newton}"
         d.mkdir()
         write_periodic_data(build_periodic(24, 24), d / "lat.data")
-        run_lmp(SUB.format(newton="on") + "fix ev all kelvin/break/events 50 events.txt\n"
-                f"run {n}\nwrite_restart at_break.restart\n", d)
+        run_lmp(SUB.format(newton=newton) + "fix ev all kelvin/break/events 50 events.txt\n"
+                f"run {n}\nwrite_restart at_break.restart\n", d, np_=np_w)
         proc = run_lmp(RESUMED.format(newton=newton, left=total - n), d, np_=np_)
         res = np.array([ln for ln in proc.stdout.splitlines() if ln.startswith("RESULT")][-1]
                        .split()[1:], dtype=float)
         ev = read_events(d / "events.txt")
-        assert np.array_equal(ev[:, [0, 2, 3]], ev_ref[:, [0, 2, 3]]), (np_, newton)
-        assert res == pytest.approx(ref, rel=1e-9), (np_, newton)
+        keys = {(int(s), int(a), int(b)) for s, a, b in ev[:, [0, 2, 3]]}
+        assert len(ev) == len(ev_ref) and keys == keys_ref, (np_w, np_, newton)
+        assert res == pytest.approx(ref, rel=1e-9), (np_w, np_, newton)
