@@ -374,8 +374,7 @@ class StressField(AnalysisBase):
         n = u.atoms.n_atoms
         self._types = _types_int(u.atoms)
         self._grip = np.isin(self._types, GRIP_TYPES)
-        # the universe's bonds now (a moving window's wrap bonds may have been added)
-        bonds = self._bonds = bond_indices(u)
+        bonds = self._bonds    # as the universe had them when this was made
         self._bi, self._bj = bonds[:, 0], bonds[:, 1]
         # the breaks of each bond: its step, time and where (a moving window moves a
         # broken bond's atoms to the front as an intact bond of the same atom IDs, so a

@@ -17,7 +17,6 @@
 #include "output.h"
 #include "update.h"
 
-#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <vector>
@@ -134,7 +133,9 @@ void FixKelvinBreakAccounts::bond_broken(const KelvinBreakRecord &b)
 
 void FixKelvinBreakAccounts::share_kicks()
 {
-  if (kicks_global) return;
+  // shared at this step already (by a restart file or a setup): the same on every rank; a
+  // rank's own kicks_global of an earlier step is not, as breaks reset it on their rank
+  if (kicks_global && kicks_step == update->ntimestep) return;
   const int nmine = (kicks_step == update->ntimestep) ? (int) kicks.size() : 0;
   std::vector<int> counts(comm->nprocs), displs(comm->nprocs, 0);
   MPI_Allgather(&nmine, 1, MPI_INT, counts.data(), 1, MPI_INT, world);
@@ -405,29 +406,17 @@ void FixKelvinBreakAccounts::write_restart(FILE *fp)
   // called on every rank: the books of atoms gone are summed, proc 0 writes
   double gone[NPUBLIC];
   MPI_Allreduce(retired, gone, NPUBLIC, MPI_DOUBLE, MPI_SUM, world);
-  // the crossing breaks of this step, from every rank
-  // (global ones from proc 0 only)
-  const int nmine = (kicks_step == update->ntimestep && (!kicks_global || comm->me == 0))
-      ? (int) kicks.size() : 0;
-  std::vector<int> counts(comm->nprocs), displs(comm->nprocs, 0);
-  MPI_Gather(&nmine, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, world);
-  int nall = 0;
-  for (int p = 0; p < comm->nprocs; p++) {
-    displs[p] = nall;
-    nall += counts[p];
-  }
+  // the crossing breaks of this step, from every rank (collective, as this function)
+  share_kicks();
+  if (comm->me != 0) return;
   // format 3 (a tag first; format 1, without it, starts with kick_step >= -1): the
   // simulation time and step too, which LAMMPS 2021 does not keep in restart files,
   // then the number of values of the crossing breaks and the values
-  const int nhead = 6 + NPUBLIC;
-  std::vector<double> list(comm->me == 0 ? nhead + nall : 0);
-  MPI_Gatherv(kicks.data(), nmine, MPI_DOUBLE, comm->me == 0 ? list.data() + nhead : nullptr,
-              counts.data(), displs.data(), MPI_DOUBLE, 0, world);
-  if (comm->me != 0) return;
   const double now = update->atime + (update->ntimestep - update->atimestep) * update->dt;
-  const double head[nhead] = {RESTART_FORMAT3, (double) kick_step, pending_weight, gone[0],
-                              gone[1], gone[2], now, (double) update->ntimestep, (double) nall};
-  std::copy(head, head + nhead, list.begin());
+  std::vector<double> list = {RESTART_FORMAT3, (double) kick_step, pending_weight, gone[0],
+                              gone[1], gone[2], now, (double) update->ntimestep,
+                              (double) kicks.size()};
+  list.insert(list.end(), kicks.begin(), kicks.end());
   int size = (int) (list.size() * sizeof(double));
   fwrite(&size, sizeof(int), 1, fp);
   fwrite(list.data(), sizeof(double), list.size(), fp);

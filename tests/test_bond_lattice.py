@@ -166,7 +166,6 @@ def test_two_runs_equal_one(lmp, tmp_path):
     assert np.max(np.abs(d)) < 1e-12
 
 
-
 def _step_of_a_crossing_break(tmp_path, after=40, within=100):
     """The first step after ``after`` at which a bond of the substep-yes thermal lattice
     breaks (its weighted last force is in that step's f)."""
@@ -192,8 +191,8 @@ def test_a_continuation_at_a_crossing_break_step_is_exact(tmp_path, split):
     force, which drives the first half kick of step N+1 too; a run continued at N (from a
     restart written at N, or a second run command) recomputes f(N) without the bond and
     must add that force back (the restart keeps it), and book that step's dashpot heat as
-    the run left it: positions as the uninterrupted run to 1e-12.  Without it they differ by about 1e-6 (the resumed crack of test_resume
-    broke one step early)."""
+    the run left it: positions as the uninterrupted run to 1e-12 (4e-5 off without the
+    force; the resumed crack of test_resume broke one step early)."""
     from viscocrack.workflows import open_lammps
 
     n = _step_of_a_crossing_break(tmp_path)
@@ -234,6 +233,7 @@ def test_a_continuation_at_a_crossing_break_step_is_exact(tmp_path, split):
     dx -= box * np.round(dx / box)
     assert np.max(np.abs(dx)) < 1e-12
     assert d == pytest.approx(d_ref, rel=1e-10)
+
 
 # ---- bad input: LAMMPS errors that name the command, the value and the range ----------
 
