@@ -17,6 +17,10 @@ Integrators (``integrator`` argument):
     force is evaluated with the HALF-STEP velocity, because forces are computed
     between the two half kicks.  State (x, v, f); 3x3 matrix; its spectrum is
     {0} plus the spectrum of the 2x2 map on (x_n, v_{n-1/2}).
+``"verlet_predict"``
+    Velocity Verlet with the damping force taken at the predicted velocity
+    v_{n+1/2} + (dt/2) a_n = v_{n+1} + O(dt^2) (``fix nve/2d predict yes``); second
+    order in dt, where ``"verlet"`` is first order.  State (x, v, f), 3x3 matrix.
 ``"heun"``
     Heun / explicit trapezoid / RK2 on y' = A y, y = (x, v) (the paper's
     integrator).  G = I + dt A + (dt A)^2 / 2.
@@ -31,6 +35,9 @@ Closed forms (derived in docs/stability.md, checked in tests/test_stability.py):
                    = (2/w_max)(sqrt(1 + xi^2) - xi),  xi = eta0 w_max/(2K),
   i.e. exactly the central-difference guideline (which is the central-difference
   scheme with the damping on the lagged velocity v_{n-1/2}: the same scheme).
+* verlet_predict: dt_crit = sqrt((2 eta0/K)^2 + 4/w_max^2) - 2 eta0/K, verlet's limit
+  at twice the damping: the root that leaves the unit circle first is z = -1, where
+  the predicted velocity is twice the half-step one.
 * verlet_implicit: dt_crit = 2/w_max for every eta0.
 * heun, eta0 = 0: no stable dt > 0 (|g|^2 = 1 + (w dt)^4/4); dt_crit returns 0.0.
 * heun, 0 < eta0 <= 2K/w_max (every mode underdamped): dt_crit is the single real
@@ -63,6 +70,7 @@ __all__ = [
     "amplification_matrix_verlet",
     "amplification_matrix_verlet_reduced",
     "amplification_matrix_verlet_implicit",
+    "amplification_matrix_verlet_predict",
     "amplification_matrix_heun",
     "amplification_matrix",
     "characteristic_polynomial",
@@ -81,7 +89,7 @@ __all__ = [
     "format_dt_crit_table",
 ]
 
-INTEGRATORS = ("verlet", "heun", "verlet_implicit")
+INTEGRATORS = ("verlet", "verlet_predict", "heun", "verlet_implicit")
 
 #: Heun's largest critical step over all eta0 and the eta0 where it occurs, as
 #: (eta0 w_max/K, dt w_max): u = sqrt(1 + sqrt 2), tau = sqrt(2 + 2 sqrt 2).
@@ -173,6 +181,38 @@ def amplification_matrix_verlet_reduced(w, dt, eta0, K=1.0, m=1.0):
     return _mat([[1.0 - s2, h * (1.0 - c * h)], [-w * w * h, 1.0 - c * h]])
 
 
+def amplification_matrix_verlet_predict(w, dt, eta0, K=1.0, m=1.0):
+    """One step of velocity Verlet with predicted dashpot velocities, state (x, v, f).
+
+    Update rules (``fix nve/2d predict yes``)::
+
+        v_h     = v_n + (dt/2) f_n/m
+        x_{n+1} = x_n + dt v_h
+        f_{n+1} = -m w^2 x_{n+1} - m c (v_h + (dt/2) f_n/m)   # damping on the prediction
+        v_{n+1} = v_h + (dt/2) f_{n+1}/m
+
+    Characteristic polynomial (s = w dt, sigma = c dt)::
+
+        z^3 - (2 - s^2 - 3 sigma/2) z^2 + (1 - 2 sigma) z + sigma/2
+    """
+    w = np.asarray(w, dtype=float)
+    h = float(dt)
+    c = damping_coefficient(w, eta0, K)
+    w2 = w * w
+    # in (x, v, a) coordinates: a_{n+1} = -w^2 x_{n+1} - c (v_n + h a_n)
+    ax, av, aa = -w2, -w2 * h - c, -0.5 * w2 * h * h - c * h
+    Ga = _mat(
+        [
+            [1.0, h, 0.5 * h * h],
+            [0.5 * h * ax, 1.0 + 0.5 * h * av, 0.5 * h + 0.5 * h * aa],
+            [ax, av, aa],
+        ]
+    )
+    Ga[..., 2, :] *= m
+    Ga[..., :, 2] /= m
+    return Ga
+
+
 def amplification_matrix_verlet_implicit(w, dt, eta0, K=1.0, m=1.0):
     """Reference scheme (NOT LAMMPS): velocity Verlet with damping at v_{n+1}.
 
@@ -222,6 +262,7 @@ def amplification_matrix_heun(w, dt, eta0, K=1.0, m=1.0):
 
 _MATRICES = {
     "verlet": amplification_matrix_verlet,
+    "verlet_predict": amplification_matrix_verlet_predict,
     "heun": amplification_matrix_heun,
     "verlet_implicit": amplification_matrix_verlet_implicit,
 }
@@ -236,6 +277,7 @@ def characteristic_polynomial(integrator, w, dt, eta0, K=1.0, m=1.0):
     """Closed-form characteristic polynomial det(z I - G), highest power first.
 
     verlet:           z (z^2 - (2 - s^2 - sigma) z + (1 - sigma))
+    verlet_predict:   z^3 - (2 - s^2 - 3 sigma/2) z^2 + (1 - 2 sigma) z + sigma/2
     heun:             z^2 - (2 - sigma - s^2 + sigma^2/2) z + (1 - sigma + sigma^2/2
                                        - sigma s^2/2 + s^4/4)   [= |R(dt lambda)|^2 form]
     verlet_implicit:  z^2 - (2 - s^2) z / (1 + sigma/2) + (1 - sigma/2)/(1 + sigma/2)
@@ -248,6 +290,8 @@ def characteristic_polynomial(integrator, w, dt, eta0, K=1.0, m=1.0):
     sg = float(damping_coefficient(w, eta0, K)) * h
     if integrator == "verlet":
         return np.array([1.0, -(2.0 - s2 - sg), 1.0 - sg, 0.0])
+    if integrator == "verlet_predict":
+        return np.array([1.0, -(2.0 - s2 - 1.5 * sg), 1.0 - 2.0 * sg, 0.5 * sg])
     if integrator == "heun":
         # eigenvalues R(z+), R(z-), R(z) = 1 + z + z^2/2, z+- = dt * roots of
         # lambda^2 + c lambda + w^2; with p = z+ + z- = -sigma, q = z+ z- = s^2:
@@ -427,6 +471,7 @@ def dt_crit_closed_form(integrator, eta0, K=1.0, m=1.0):
     """Closed-form critical time step (derivation in docs/stability.md).
 
     verlet:          sqrt(E^2 + 4/w_max^2) - E,  E = eta0/K  (= dt_central_difference)
+    verlet_predict:  sqrt(4 E^2 + 4/w_max^2) - 2 E
     verlet_implicit: 2/w_max
     heun:            0 if eta0 = 0;
                      real root of h^3 - 2E h^2 + 2E^2 h = 4E/w_max^2 if eta0 <= 2K/w_max;
@@ -437,6 +482,8 @@ def dt_crit_closed_form(integrator, eta0, K=1.0, m=1.0):
     E = eta0 / K
     if integrator == "verlet":
         return math.sqrt(E * E + 4.0 / (wmax * wmax)) - E
+    if integrator == "verlet_predict":
+        return math.sqrt(4.0 * E * E + 4.0 / (wmax * wmax)) - 2.0 * E
     if integrator == "verlet_implicit":
         return 2.0 / wmax
     xi = E * wmax / 2.0
@@ -451,6 +498,7 @@ def instability_threshold(integrator, dt, eta0, K=1.0, m=1.0):
     Closed forms (E = eta0/K, h = dt), ignoring the cut-off w_max:
 
         verlet:           w* = 2 / sqrt(h (h + 2E))
+        verlet_predict:   w* = 2 / sqrt(h (h + 4E))
         verlet_implicit:  w* = 2 / h
         heun:             w* = 2 / sqrt(h (2E - h))                    if h <= E
                           w* = 2 sqrt(E / (h (h^2 - 2E h + 2E^2)))     if h >= E
@@ -465,6 +513,8 @@ def instability_threshold(integrator, dt, eta0, K=1.0, m=1.0):
     E = eta0 / K
     if integrator == "verlet":
         out = 2.0 / np.sqrt(h * (h + 2.0 * E))
+    elif integrator == "verlet_predict":
+        out = 2.0 / np.sqrt(h * (h + 4.0 * E))
     elif integrator == "verlet_implicit":
         out = 2.0 / h
     elif E == 0:
@@ -555,8 +605,8 @@ def dt_for_growth(tol, integrator="heun", eta0=0.0, K=1.0, m=1.0, per="step", n=
 def integrate_mode(integrator, w, dt, eta0, y0, n_steps, K=1.0, m=1.0):
     """Integrate one mode with the update rules themselves (no matrices).
 
-    y0: "verlet" (x, v, f) -- f need not be consistent with (x, v), as in any
-    state of the LAMMPS loop; "heun" and "verlet_implicit" (x, v).
+    y0: "verlet" and "verlet_predict" (x, v, f) -- f need not be consistent with
+    (x, v), as in any state of the LAMMPS loop; "heun" and "verlet_implicit" (x, v).
     Returns an array of shape (n_steps + 1, len(y0)) with the trajectory.
     """
     _check_integrator(integrator)
@@ -573,6 +623,13 @@ def integrate_mode(integrator, w, dt, eta0, y0, n_steps, K=1.0, m=1.0):
             x = x + h * vh
             f = -m * w2 * x - m * c * vh           # force with the half-step velocity
             v = vh + 0.5 * h * f / m               # fix nve final_integrate
+            y = [x, v, f]
+        elif integrator == "verlet_predict":
+            x, v, f = y
+            vh = v + 0.5 * h * f / m               # fix nve/2d initial_integrate
+            x = x + h * vh
+            f = -m * w2 * x - m * c * (vh + 0.5 * h * f / m)   # the predicted velocity
+            v = vh + 0.5 * h * f / m
             y = [x, v, f]
         elif integrator == "heun":
             x, v = y

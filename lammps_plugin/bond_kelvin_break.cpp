@@ -181,6 +181,7 @@ namespace {
 // pointers; indexing the block saves one dependent load per access
 struct dbl3_t { double x, y, z; };
 struct int3_t { int a, b, t; };
+struct pred_t { double ux, uy, ddx, ddy; };    // fix nve/2d's prediction of an atom
 }    // namespace
 
 namespace LAMMPS_NS {
@@ -189,7 +190,15 @@ namespace KelvinBlock {
   // the arithmetic of one block of bonds, in place: every lane the same operations in
   // the same order, so the AVX2 and the generic build give the same bits (no FMA: it
   // would round differently)
-  template <int TWO_D>
+  // PRED (fix nve/2d predict yes): the dashpots see u = v(n-1/2) + dd, dd = dt/2 a(n-1),
+  // and the work they do in the step's two half kicks is dt F.v(n) exactly, v(n) = u +
+  // dt/2 (a(n) - a(n-1)).  Booking dt eta (n.du)^2 per bond drifts at second order
+  // (twice the drift of the Verlet rule in the crack scene); booking dt eta ((n.du)^2 -
+  // (n.ddd)^2) makes the books of a linear mode that decays from rest exact, as the
+  // Verlet rule is (docs/energy_books.md).  The first step of a fresh run adds
+  // -dt eta (n.dv(0)) (n.ddd)/2, v(0) = u - 2 dd: the setup evaluation had v(0)
+  // itself, not a prediction (a lattice started with thermal velocities)
+  template <int TWO_D, int PRED>
   static inline __attribute__((always_inline)) int terms_body(Block &b, int both, double nhdtw)
   {
     int beyond = 0;
@@ -214,35 +223,48 @@ namespace KelvinBlock {
       b.fdmp[j] = fdmp;
       b.fbond[j] = fel + fdmp;
       // dashpot power eta0 (n.dv)^2 = -fdmp (r n.dv), times the step's weight
-      b.q[j] = nhdtw * fdmp * rdv;
+      if (PRED) {
+        const double rdd = dx * b.ddx[j] + dy * b.ddy[j] + (TWO_D ? 0.0 : dz * b.ddz[j]);
+        b.q[j] = nhdtw * (fdmp * rdv + b.eta[j] * (rdd + b.start * (0.5 * rdv - rdd)) * rdd * rinv2);
+      } else
+        b.q[j] = nhdtw * fdmp * rdv;
     }
     return beyond;
   }
 
-  static int terms_generic_2d(Block &b, int both, double w) { return terms_body<1>(b, both, w); }
-  static int terms_generic_3d(Block &b, int both, double w) { return terms_body<0>(b, both, w); }
+#define VC_TERMS(NAME, TD, PR) \
+  static int NAME(Block &b, int both, double w) { return terms_body<TD, PR>(b, both, w); }
+  VC_TERMS(terms_generic_2d, 1, 0)
+  VC_TERMS(terms_generic_3d, 0, 0)
+  VC_TERMS(terms_generic_2d_pred, 1, 1)
+  VC_TERMS(terms_generic_3d_pred, 0, 1)
 #if VISCOCRACK_X86_DISPATCH
   // packed square roots and divisions: on x86 the scalar ones share one divider,
   // so four lanes of them cost about what one lane costs
-  __attribute__((target("avx2"))) static int terms_avx2_2d(Block &b, int both, double w)
-  {
-    return terms_body<1>(b, both, w);
+#define VC_TERMS_AVX2(NAME, TD, PR) \
+  __attribute__((target("avx2"))) static int NAME(Block &b, int both, double w) \
+  { \
+    return terms_body<TD, PR>(b, both, w); \
   }
-  __attribute__((target("avx2"))) static int terms_avx2_3d(Block &b, int both, double w)
-  {
-    return terms_body<0>(b, both, w);
-  }
+  VC_TERMS_AVX2(terms_avx2_2d, 1, 0)
+  VC_TERMS_AVX2(terms_avx2_3d, 0, 0)
+  VC_TERMS_AVX2(terms_avx2_2d_pred, 1, 1)
+  VC_TERMS_AVX2(terms_avx2_3d_pred, 0, 1)
+#undef VC_TERMS_AVX2
 #endif
+#undef VC_TERMS
 
-  TermsFn select(int simd, int two_d, const char **name)
+  TermsFn select(int simd, int two_d, int pred, const char **name)
   {
 #if VISCOCRACK_X86_DISPATCH
     if (simd && __builtin_cpu_supports("avx2")) {
       *name = "avx2";
+      if (pred) return two_d ? terms_avx2_2d_pred : terms_avx2_3d_pred;
       return two_d ? terms_avx2_2d : terms_avx2_3d;
     }
 #endif
     *name = "generic";
+    if (pred) return two_d ? terms_generic_2d_pred : terms_generic_3d_pred;
     return two_d ? terms_generic_2d : terms_generic_3d;
   }
 
@@ -264,6 +286,11 @@ template <int EVFLAG, int NEWTON_BOND, int VDAMP, int TWO_D> void BondKelvinBrea
   if (nbondlist == 0) return;
   const auto *const x = (const dbl3_t *) atom->x[0];
   const auto *const v = (const dbl3_t *) atom->v[0];
+  // predicted Verlet (fix nve/2d predict yes): the dashpots see u, a prediction of v(n+1),
+  // and the books need the change dd it makes (ux uy ddx ddy per atom, one record)
+  double **const pvrows = accounts->prediction();
+  const auto *const pv = pvrows ? (const pred_t *) pvrows[0] : nullptr;
+  const int pred = (pv != nullptr);
   auto *const f = (dbl3_t *) atom->f[0];
   const auto *const bondlist = (const int3_t *) neighbor->bondlist[0];
   // the books' heat columns, held in locals so that stores to f cannot alias them
@@ -278,9 +305,10 @@ template <int EVFLAG, int NEWTON_BOND, int VDAMP, int TWO_D> void BondKelvinBrea
   // the sub-step crossing needs the half-step velocities of velocity Verlet (the setup
   // evaluation and Heun's stages break by the plain rule)
   const double dt = update->dt;
-  const int cross = substep && !update->setupflag && accounts->stage() == KelvinScheme::VERLET;
+  const int cross = substep && !update->setupflag && KelvinScheme::is_verlet(accounts->stage());
   KelvinBlock::Block &b = *block;
-  const KelvinBlock::TermsFn terms = terms_fn;
+  const KelvinBlock::TermsFn terms = pred ? terms_fn_pred : terms_fn;
+  b.start = (pred && accounts->first_after_fresh_setup()) ? 1.0 : 0.0;
   const Coef *const coef = lane_coef.data();
   const int uniform = coef_uniform;
   if (uniform)
@@ -292,8 +320,16 @@ template <int EVFLAG, int NEWTON_BOND, int VDAMP, int TWO_D> void BondKelvinBrea
   auto gather_xv = [&](int j, int i1, int i2) {
     b.dx[j] = x[i1].x - x[i2].x;
     b.dy[j] = x[i1].y - x[i2].y;
-    b.dvx[j] = v[i1].x - v[i2].x;
-    b.dvy[j] = v[i1].y - v[i2].y;
+    if (pred) {    // fix nve/2d: a 2D scene, no z terms
+      b.dvx[j] = pv[i1].ux - pv[i2].ux;
+      b.dvy[j] = pv[i1].uy - pv[i2].uy;
+      b.ddx[j] = pv[i1].ddx - pv[i2].ddx;
+      b.ddy[j] = pv[i1].ddy - pv[i2].ddy;
+      if (!TWO_D) b.ddz[j] = 0.0;
+    } else {
+      b.dvx[j] = v[i1].x - v[i2].x;
+      b.dvy[j] = v[i1].y - v[i2].y;
+    }
     // 2D: all z are equal (LAMMPS keeps them in the plane), so the z terms vanish
     if (!TWO_D) {
       b.dz[j] = x[i1].z - x[i2].z;
@@ -364,6 +400,7 @@ template <int EVFLAG, int NEWTON_BOND, int VDAMP, int TWO_D> void BondKelvinBrea
     for (int j = nb; j < SIZE; j++) {
       b.dx[j] = 1.0;
       b.dy[j] = b.dz[j] = b.dvx[j] = b.dvy[j] = b.dvz[j] = 0.0;
+      b.ddx[j] = b.ddy[j] = b.ddz[j] = 0.0;
       b.uth[j] = INFINITY;
     }
 
@@ -404,6 +441,9 @@ template <int EVFLAG, int NEWTON_BOND, int VDAMP, int TWO_D> void BondKelvinBrea
           // intervals the bond's last full force acted until dt/2 before now, so this
           // one acts with the weight 1/2 - delay/dt in [-1/2, 1/2]: the bond's impulse
           // ends at the crossing, not at the step after it
+          // (predicted Verlet: the rate at the prediction, v(n) + O(dt^2), the slope of a
+          // Taylor step back from now; the secant at v(n-1/2) gave terminal velocities
+          // 2-3 times as far from the converged one in the window scene)
           const double sdot = ((mode == BREAK_BOTH && dr < 0.0) ? -rdv : rdv) / r;
           delay = sdot > 0.0 ? std::min((s - uu[type]) / sdot, dt) : 0.5 * dt;
           w = 0.5 - delay / dt;
@@ -412,7 +452,7 @@ template <int EVFLAG, int NEWTON_BOND, int VDAMP, int TWO_D> void BondKelvinBrea
 
       // with w = 1 these are the packed fbond and q, bit for bit
       const double fbond = (fel + fdmp) * w;
-      deposit(i1, i2, delx, dely, delz, fbond, -hdtw * w * fdmp * rdv);
+      deposit(i1, i2, delx, dely, delz, fbond, pred ? w * b.q[j] : -hdtw * w * fdmp * rdv);
 
       // a bond that breaks now is gone from the state at this step: its energy goes to
       // the books (process_broken) and its last partial force to no stress, as without
@@ -662,7 +702,8 @@ void BondKelvinBreak::coeff(int narg, char **arg)
 void BondKelvinBreak::init_style()
 {
   const char *name = nullptr;
-  terms_fn = KelvinBlock::select(simd, domain->dimension == 2, &name);
+  terms_fn = KelvinBlock::select(simd, domain->dimension == 2, 0, &name);
+  terms_fn_pred = KelvinBlock::select(simd, domain->dimension == 2, 1, &name);
   if (name != terms_name && comm->me == 0)
     utils::logmesg(lmp, "bond style kelvin/break: {} bond kernel\n", name);
   terms_name = name;

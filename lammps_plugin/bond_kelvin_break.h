@@ -25,15 +25,18 @@ namespace KelvinBlock {
   constexpr int SIZE = 32;
   struct alignas(32) Block {
     double dx[SIZE], dy[SIZE], dz[SIZE], dvx[SIZE], dvy[SIZE], dvz[SIZE];    // in
+    double ddx[SIZE], ddy[SIZE], ddz[SIZE];    // in, predicted Verlet: see terms_body
     double k[SIZE], r0[SIZE], eta[SIZE], uth[SIZE];                          // in
     double r[SIZE], dr[SIZE], rdv[SIZE], fel[SIZE], fdmp[SIZE];              // out
     double fbond[SIZE], q[SIZE];    // out: force / r and heat of an intact bond
+    double start;                   // in, predicted Verlet: 1 in the first step of a run
   };
   // fills the block's out columns; returns nonzero if a bond is beyond its threshold
   // (both: |dr| counts, else dr); nhdtw: minus the heat weight of this evaluation
   using TermsFn = int (*)(Block &, int both, double nhdtw);
-  // simd 0: the generic build; name: "avx2" or "generic"
-  TermsFn select(int simd, int two_d, const char **name);
+  // simd 0: the generic build; pred: the heat of predicted Verlet (dd columns read);
+  // name: "avx2" or "generic"
+  TermsFn select(int simd, int two_d, int pred, const char **name);
 }    // namespace KelvinBlock
 
 class BondKelvinBreak : public Bond {
@@ -82,7 +85,7 @@ class BondKelvinBreak : public Bond {
   struct Coef { double k, r0, eta, uth; };
   std::vector<Coef> lane_coef;    // [0..nbondtypes], row 0 for broken bonds
   int coef_uniform;               // 1: every type has the same K, r0 and eta0
-  KelvinBlock::TermsFn terms_fn;
+  KelvinBlock::TermsFn terms_fn, terms_fn_pred;
   const char *terms_name;
   int damp_virial_request;
   double **vdamp;        // per-atom damping virial (xx yy zz xy xz yz)

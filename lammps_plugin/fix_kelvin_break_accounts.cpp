@@ -6,6 +6,7 @@
 #include "viscocrack_compat.h"
 
 #include "fix_heun.h"
+#include "fix_nve_2d.h"
 #include "kelvin_scheme.h"
 
 #include "atom.h"
@@ -38,7 +39,7 @@ static constexpr double RESTART_FORMAT3 = -1000003.0;
 static constexpr int NKICK = 5;
 
 FixKelvinBreakAccounts::FixKelvinBreakAccounts(LAMMPS *_lmp, int narg, char **arg) :
-    Fix(_lmp, narg, arg), heat(nullptr), heat_last(nullptr), broken(nullptr), heun(nullptr),
+    Fix(_lmp, narg, arg), heat(nullptr), heat_last(nullptr), broken(nullptr), heun(nullptr), verlet(nullptr), fresh_setup(0),
     pending_weight(0.0), retired{0.0, 0.0, 0.0}, dvkick(nullptr), vtmp(nullptr), vsave(nullptr), nmax_tmp(0),
     kick_step(-1), kicks_step(-1), kicks_global(0), swapped(0), capture(0), continuation(0),
     ghosts_dirty(0), broke_here(0),
@@ -87,15 +88,29 @@ void FixKelvinBreakAccounts::init()
   if (utils::strmatch(update->integrate_style, "^respa"))
     error->all(FLERR, "Bond style kelvin/break does not support run_style respa");
   heun = nullptr;
-  for (auto f : vccompat::get_fix_list(modify))
+  verlet = nullptr;
+  for (auto f : vccompat::get_fix_list(modify)) {
     if (auto h = dynamic_cast<FixViscocrackHeun *>(f)) heun = h;
+    if (auto g = dynamic_cast<FixViscocrackNVE2D *>(f)) verlet = g;
+  }
   // LAMMPS picks the topology builder at init (partial if a broken bond exists)
   broke_here = partial_topology = 0;
 }
 
 int FixKelvinBreakAccounts::stage() const
 {
-  return heun ? heun->stage() : KelvinScheme::VERLET;
+  if (heun) return heun->stage();
+  return (verlet && verlet->predicts()) ? KelvinScheme::VERLET_PREDICT : KelvinScheme::VERLET;
+}
+
+int FixKelvinBreakAccounts::first_after_fresh_setup() const
+{
+  return fresh_setup && !update->setupflag;
+}
+
+double **FixKelvinBreakAccounts::prediction() const
+{
+  return verlet ? verlet->predicted() : nullptr;
 }
 
 /* ----------------------------------------------------------------------
@@ -186,6 +201,7 @@ void FixKelvinBreakAccounts::end_evaluation()
 {
   const int nall = atom->nlocal + atom->nghost;
   for (int i = 0; i < nall; i++) heat[i] += heat_last[i];
+  if (!update->setupflag) fresh_setup = 0;
 }
 
 /* ----------------------------------------------------------------------
@@ -327,6 +343,7 @@ void FixKelvinBreakAccounts::setup(int)
     swapped = 0;
   }
   if (continuation) add_kicks();
+  fresh_setup = !continuation;
   if (heun) {
     // the setup evaluation is the first of the next step, booked at its end
     pending_weight = KelvinScheme::pending_weight(KelvinScheme::HEUN_END);
@@ -342,12 +359,13 @@ void FixKelvinBreakAccounts::setup(int)
     for (int i = 0; i < nlocal; i++) heat_last[i] = vtmp[i][0];
     for (int i = nlocal; i < nall; i++) heat_last[i] = 0.0;
   } else {
-    // the setup evaluation of a fresh run books 1/4, pending until the first step's
-    // evaluation (at step 0 no work has been done yet)
-    const double now = 1.0 - KelvinScheme::pending_weight(KelvinScheme::VERLET);
+    // the setup evaluation of a fresh run books what is pending after it (Verlet 1/4,
+    // predicted Verlet 1/2) until the first step's evaluation (at step 0 no work has been
+    // done yet)
+    const double now = 1.0 - KelvinScheme::pending_weight(stage());
     for (int i = 0; i < nall; i++) heat[i] -= now * heat_last[i];
   }
-  pending_weight = KelvinScheme::pending_weight(KelvinScheme::VERLET);
+  pending_weight = KelvinScheme::pending_weight(stage());
 }
 
 void FixKelvinBreakAccounts::pre_force(int)
@@ -363,10 +381,14 @@ void FixKelvinBreakAccounts::post_force(int)
   capture = !heun && (step == update->laststep ||
                            (output->restart_flag && step == output->next_restart));
   if (capture) {
+    // the velocities this step's evaluation gave the dashpots: the setup of a continued
+    // run gives them again
     grow_tmp();
-    double **v = atom->v;
-    for (int i = 0; i < atom->nlocal; i++)
+    double **v = atom->v, **pv = prediction();
+    for (int i = 0; i < atom->nlocal; i++) {
       for (int c = 0; c < 3; c++) vtmp[i][c] = v[i][c];
+      if (pv) vtmp[i][0] = pv[i][0], vtmp[i][1] = pv[i][1];
+    }
   }
 }
 

@@ -20,6 +20,7 @@
 namespace LAMMPS_NS {
 
 class FixViscocrackHeun;
+class FixViscocrackNVE2D;
 
 class FixKelvinBreakAccounts : public Fix, public KelvinBreakListener {
  public:
@@ -72,6 +73,11 @@ class FixKelvinBreakAccounts : public Fix, public KelvinBreakListener {
 
   // the integrator stage of the force evaluation that runs (KelvinScheme::Stage)
   int stage() const;
+  // fix nve/2d's predictions for the current evaluation (FixViscocrackNVE2D::predicted:
+  // ux uy ddx ddy per atom), or nullptr: the dashpots see atom->v
+  double **prediction() const;
+  // 1 in the first step's evaluation after the setup of a fresh run (not a continuation)
+  int first_after_fresh_setup() const;
   // the bond style's force loop books every evaluation's dashpot work through this:
   // into heat_last (cleared by begin_evaluation), which end_evaluation adds whole to
   // heat, in one pass (one scattered update per bond end instead of two); the part of
@@ -93,6 +99,8 @@ class FixKelvinBreakAccounts : public Fix, public KelvinBreakListener {
   double *heat_last;   // [nmax]
   double **broken;     // [nmax][2]: elastic energy carried away by broken bonds, their number
   FixViscocrackHeun *heun;    // the integrator, if it is fix heun (every evaluation whole)
+  FixViscocrackNVE2D *verlet;    // or if it is fix nve/2d (which may predict velocities)
+  int fresh_setup;                // the last setup was of a fresh run; cleared by a step
   double pending_weight;    // 1/4 after a Verlet evaluation, 1 under Heun, 0 in minimization
   double retired[NPUBLIC];  // the books of atoms that left the strip (this rank's share)
   double **dvkick;    // [nmax][3], migrates and goes into restarts

@@ -67,12 +67,17 @@ def test_dashpot_stress_under_strain_rate(lmp, tmp_path, virial):
     assert np.allclose(elastic, theory.uniaxial_strain_modulus() * eps, rtol=2e-3)
 
 
-def thermal_lattice(lmp, tmp_path, T, eta0, dt, style_args="", nx=16, ny=16, newton="on off"):
+#: the integrating fixes, by the integrator names of analysis.stability
+INTEGRATE = {"verlet": ["fix nve all nve", "fix 2d all enforce2d"],
+             "verlet_predict": ["fix nve all nve/2d predict yes"]}
+
+
+def thermal_lattice(lmp, tmp_path, T, eta0, dt, style_args="", nx=16, ny=16, newton="on off",
+                    integrator="verlet"):
     lattice_deck(lmp, tmp_path, nx=nx, ny=ny, eta0=eta0, style_args=style_args, dt=dt,
                  newton=newton)
     lmp.command(f"velocity all create {T} 4928 dist gaussian mom yes rot no loop geom")
-    lmp.command("fix nve all nve")
-    lmp.command("fix 2d all enforce2d")
+    lmp.commands_list(INTEGRATE[integrator])
     energy_thermo(lmp)
 
 
@@ -166,13 +171,14 @@ def test_two_runs_equal_one(lmp, tmp_path):
     assert np.max(np.abs(d)) < 1e-12
 
 
-def _step_of_a_crossing_break(tmp_path, after=40, within=100):
+def _step_of_a_crossing_break(tmp_path, after=40, within=100, integrator="verlet"):
     """The first step after ``after`` at which a bond of the substep-yes thermal lattice
     breaks (its weighted last force is in that step's f)."""
     from viscocrack.workflows import open_lammps
 
     probe = open_lammps()
-    thermal_lattice(probe, tmp_path, T=0.02, eta0=1.0, dt=0.01, style_args="substep yes")
+    thermal_lattice(probe, tmp_path, T=0.02, eta0=1.0, dt=0.01, style_args="substep yes",
+                    integrator=integrator)
     probe.command(f"run {after}")
     n0 = books(probe)[2]
     for _ in range(within):
@@ -185,20 +191,24 @@ def _step_of_a_crossing_break(tmp_path, after=40, within=100):
     return step
 
 
+@pytest.mark.parametrize("integrator", ["verlet", "verlet_predict"])
 @pytest.mark.parametrize("split", ["restart", "two runs"])
-def test_a_continuation_at_a_crossing_break_step_is_exact(tmp_path, split):
+def test_a_continuation_at_a_crossing_break_step_is_exact(tmp_path, split, integrator):
     """With substep yes a bond that breaks at step N gives that step's f a weighted last
     force, which drives the first half kick of step N+1 too; a run continued at N (from a
     restart written at N, or a second run command) recomputes f(N) without the bond and
     must add that force back (the restart keeps it), and book that step's dashpot heat as
     the run left it: positions as the uninterrupted run to 1e-12 (4e-5 off without the
-    force; the resumed crack of test_resume broke one step early)."""
+    force; the resumed crack of test_resume broke one step early).  With predicted
+    dashpot velocities the setup gives the dashpots the prediction of step N again (the
+    books keep v(N) minus it); without, the positions were 2e-5 off."""
     from viscocrack.workflows import open_lammps
 
-    n = _step_of_a_crossing_break(tmp_path)
+    n = _step_of_a_crossing_break(tmp_path, integrator=integrator)
 
     def start(lmp):
-        thermal_lattice(lmp, tmp_path, T=0.02, eta0=1.0, dt=0.01, style_args="substep yes")
+        thermal_lattice(lmp, tmp_path, T=0.02, eta0=1.0, dt=0.01, style_args="substep yes",
+                        integrator=integrator)
 
     ref = open_lammps()
     start(ref)
@@ -218,8 +228,7 @@ def test_a_continuation_at_a_crossing_break_step_is_exact(tmp_path, split):
         second = open_lammps()
         second.command(f"read_restart {tmp_path / 'at_break.restart'}")
         second.command("comm_modify vel yes")
-        second.command("fix nve all nve")
-        second.command("fix 2d all enforce2d")
+        second.commands_list(INTEGRATE[integrator])
         energy_thermo(second)
     # the books at step N as the run left them (the heat of f(N) still pending 1/4)
     second.command("run 0 post no")

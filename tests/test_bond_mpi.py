@@ -1,5 +1,7 @@
 """kelvin/break under MPI: plain `lmp` (plugin by entry point), 1 and 2 ranks,
-newton_bond on and off: same broken bonds, same energies."""
+newton_bond on and off: same broken bonds, same energies, with velocity Verlet (fix nve)
+and with predicted dashpot velocities (fix nve/2d predict yes, whose predictions of the
+ghost atoms travel by its own forward communication)."""
 
 from __future__ import annotations
 
@@ -16,11 +18,13 @@ read_data lat.data
 bond_style kelvin/break
 bond_coeff 1 1.0 1.0 0.3 0.1
 velocity all create 0.03 4928 dist gaussian mom yes rot no loop geom
-fix nve all nve
-fix 2d all enforce2d
+{integrate}
 compute kb all kelvin/break
 timestep 0.002
 """
+#: the integrating fixes of the scenes, by integrator
+INTEGRATE = {"verlet": "fix nve all nve\nfix 2d all enforce2d",
+             "verlet_predict": "fix nve all nve/2d predict yes"}
 RESULT = 'print "RESULT $(ke:%.17g) $(ebond:%.17g) $(c_kb[1]:%.17g) $(c_kb[2]:%.17g) $(c_kb[3]:%.17g)"\n'
 
 DECK = SCENE + """
@@ -31,25 +35,26 @@ run 1500
 """ + RESULT
 
 
-def run_scene(tmp_path, np_, newton):
+def run_scene(tmp_path, np_, newton, integrator="verlet"):
     d = tmp_path / f"np{np_}_{newton}"
     d.mkdir()
     write_periodic_data(build_periodic(24, 24), d / "lat.data")
-    proc = run_lmp(DECK.format(newton=newton), d, np_=np_)
+    proc = run_lmp(DECK.format(newton=newton, integrate=INTEGRATE[integrator]), d, np_=np_)
     line = [ln for ln in proc.stdout.splitlines() if ln.startswith("RESULT")][-1]
     return np.array(line.split()[1:], dtype=float), read_events(d / "events.txt")
 
 
 @pytest.mark.mpi
 @pytest.mark.skipif(NPROC < 2, reason="needs 2 cores")
-def test_same_breaks_and_energies_on_1_and_2_ranks(tmp_path):
-    ref, ev_ref = run_scene(tmp_path, 1, "off")
+@pytest.mark.parametrize("integrator", ["verlet", "verlet_predict"])
+def test_same_breaks_and_energies_on_1_and_2_ranks(tmp_path, integrator):
+    ref, ev_ref = run_scene(tmp_path, 1, "off", integrator)
     assert ref[4] > 50  # plenty of bonds broke
     # one row per broken bond, no duplicates
     keys_ref = {(int(s), int(a), int(b)) for s, a, b in ev_ref[:, [0, 2, 3]]}
     assert len(keys_ref) == len(ev_ref) == int(ref[4])
     for np_, newton in [(2, "off"), (1, "on"), (2, "on")]:
-        res, ev = run_scene(tmp_path, np_, newton)
+        res, ev = run_scene(tmp_path, np_, newton, integrator)
         keys = {(int(s), int(a), int(b)) for s, a, b in ev[:, [0, 2, 3]]}
         assert keys == keys_ref, (np_, newton)
         assert len(ev) == len(ev_ref)
@@ -111,7 +116,7 @@ def test_books_per_atom_add_up_through_a_halted_run(tmp_path):
         d = tmp_path / f"halt_np{np_}_{newton}"
         d.mkdir()
         write_periodic_data(build_periodic(24, 24), d / "lat.data")
-        proc = run_lmp(DECK_HALT.format(newton=newton), d, np_=np_)
+        proc = run_lmp(DECK_HALT.format(newton=newton, integrate=INTEGRATE["verlet"]), d, np_=np_)
         line = [ln for ln in proc.stdout.splitlines() if ln.startswith("RESULT")][-1]
         results[(np_, newton)] = np.array(line.split()[1:], dtype=float)
         sums = _dump_sums(d / "heat.dump")
@@ -132,8 +137,7 @@ def test_books_per_atom_add_up_through_a_halted_run(tmp_path):
 SUB = SCENE.replace("bond_style kelvin/break", "bond_style kelvin/break substep yes")
 RESUMED = "\n".join(preamble("p p p", newton="off {newton}")[:-1]) + """
 read_restart at_break.restart
-fix nve all nve
-fix 2d all enforce2d
+{integrate}
 compute kb all kelvin/break
 fix ev all kelvin/break/events 50 events.txt append yes
 run {left}
@@ -142,13 +146,16 @@ run {left}
 
 @pytest.mark.mpi
 @pytest.mark.skipif(NPROC < 2, reason="needs 2 cores")
-def test_a_restart_at_a_crossing_break_step_resumes_exactly_on_other_ranks(tmp_path):
+@pytest.mark.parametrize("integrator", ["verlet", "verlet_predict"])
+def test_a_restart_at_a_crossing_break_step_resumes_exactly_on_other_ranks(tmp_path, integrator):
     total = 1000
+    integrate = INTEGRATE[integrator]
     ref_dir = tmp_path / "ref"
     ref_dir.mkdir()
     write_periodic_data(build_periodic(24, 24), ref_dir / "lat.data")
-    proc = run_lmp(SUB.format(newton="on") + f"fix ev all kelvin/break/events 50 events.txt\n"
-                   f"run {total}\n" + RESULT, ref_dir)
+    events = "fix ev all kelvin/break/events 50 events.txt\n"
+    proc = run_lmp(SUB.format(newton="on", integrate=integrate) + events + f"run {total}\n"
+                   + RESULT, ref_dir)
     ref = np.array([ln for ln in proc.stdout.splitlines() if ln.startswith("RESULT")][-1]
                    .split()[1:], dtype=float)
     ev_ref = read_events(ref_dir / "events.txt")
@@ -159,9 +166,10 @@ def test_a_restart_at_a_crossing_break_step_resumes_exactly_on_other_ranks(tmp_p
         d = tmp_path / f"np{np_w}to{np_}_{newton}"
         d.mkdir()
         write_periodic_data(build_periodic(24, 24), d / "lat.data")
-        run_lmp(SUB.format(newton=newton) + "fix ev all kelvin/break/events 50 events.txt\n"
-                f"run {n}\nwrite_restart at_break.restart\n", d, np_=np_w)
-        proc = run_lmp(RESUMED.format(newton=newton, left=total - n), d, np_=np_)
+        run_lmp(SUB.format(newton=newton, integrate=integrate) + events
+                + f"run {n}\nwrite_restart at_break.restart\n", d, np_=np_w)
+        proc = run_lmp(RESUMED.format(newton=newton, left=total - n, integrate=integrate), d,
+                       np_=np_)
         res = np.array([ln for ln in proc.stdout.splitlines() if ln.startswith("RESULT")][-1]
                        .split()[1:], dtype=float)
         ev = read_events(d / "events.txt")

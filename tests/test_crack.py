@@ -91,7 +91,9 @@ def test_below_griffith_the_crack_stops_with_the_seed(tmp_path):
     (dict(eta0=-1.0), "CrackParams.eta0 = -1.0 is out of range: need eta0 >= 0"),
     (dict(seed_speed=0.5), "CrackParams.seed_speed = 0.5 is out of range: need 0 < seed_speed < c_T/2"),
     (dict(seed_length=500.0), "CrackParams.seed_length = 500.0 is out of range"),
-    (dict(dt=0.4), "CrackParams.dt = 0.4 exceeds the verlet stability limit dt_crit = 0.2910 for eta0 = 1.0"),
+    (dict(dt=0.2), "CrackParams.dt = 0.2 exceeds the verlet_predict stability limit dt_crit = 0.1602 for eta0 = 1.0"),
+    (dict(dt=0.4, integrator="verlet"), "CrackParams.dt = 0.4 exceeds the verlet stability limit dt_crit = 0.2910 for eta0 = 1.0"),
+    (dict(integrator="leapfrog"), "CrackParams.integrator = 'leapfrog'"),
 ])
 def test_bad_parameters_fail_before_lammps(kwargs, message):
     with pytest.raises(ValueError) as err:
@@ -106,17 +108,18 @@ def test_dt_guard_is_a_dt_limit_error_and_can_be_forced():
 
 
 def test_cli_refuses_bad_dt_with_nonzero_exit(tmp_path):
-    proc = subprocess.run([launch._bin_dir() / "viscocrack", "run", "--dt", "0.4", "-o",
+    proc = subprocess.run([launch._bin_dir() / "viscocrack", "run", "--dt", "0.2", "-o",
                            str(tmp_path / "x")], capture_output=True, text=True)
     assert proc.returncode == 2
-    assert "exceeds the verlet stability limit dt_crit = 0.2910" in proc.stderr
+    assert "exceeds the verlet_predict stability limit dt_crit = 0.1602" in proc.stderr
     assert not (tmp_path / "x").exists()
 
 
 def test_deck_refuses_bad_dt(tmp_path):
     proc = subprocess.run([launch.lmp_executable(), "-in", str(deck_path("in.crack.lmp")),
-                           "-var", "dt", "0.4", "-log", "none"], cwd=tmp_path,
-                          capture_output=True, text=True, env=launch.lammps_environment())
+                           "-var", "dt", "0.4", "-var", "integrator", "verlet", "-log",
+                           "none"], cwd=tmp_path, capture_output=True, text=True,
+                          env=launch.lammps_environment())
     assert proc.returncode != 0
     assert "ERROR: dt = 0.4 exceeds the verlet stability limit dt_crit = 0.2910" in proc.stdout
 
@@ -127,7 +130,7 @@ def test_a_run_that_blows_up_stops_with_a_clear_message(tmp_path):
     p = CrackParams(W=30, L=60, dt=0.32, dt_force=True, tmax=300.0, dump_every=0)
     with pytest.raises(RunFailed, match="the run blew up: its energy books drifted by more than 10 %") as err:
         run_crack(p, tmp_path, progress=False)
-    assert "dt_crit = 0.2910: try a smaller dt" in str(err.value)
+    assert "dt_crit = 0.1602: try a smaller dt" in str(err.value)
     # what was written stays
     assert (tmp_path / "log.lammps").stat().st_size > 0 and (tmp_path / "strip.data").exists()
 

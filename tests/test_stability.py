@@ -21,7 +21,7 @@ NOTES_DTC = (0.816, 0.457, 0.291, 0.208, 0.160, 0.0475)
 def test_matrix_equals_one_step_of_update_rules(integrator, w, dt, eta0):
     G = st.amplification_matrix(integrator, w, dt, eta0)
     dim = G.shape[0]
-    assert dim == (3 if integrator == "verlet" else 2)
+    assert dim == (3 if integrator in ("verlet", "verlet_predict") else 2)
     for y0 in np.eye(dim):  # every column of G
         traj = st.integrate_mode(integrator, w, dt, eta0, y0, 1)
         np.testing.assert_allclose(traj[1], G @ y0, rtol=0, atol=1e-12)

@@ -66,14 +66,17 @@ def _crack(tmp_path, name, extra):
 
 def test_plain_lmp_with_no_data_file_gives_the_python_strips_crack(tmp_path):
     """The default scene (50 x 275 at strain 0.035) from the deck alone and from the
-    Python data file: the same bonds break at the same steps, midpoints to round-off."""
+    Python data file: the same bonds break at the same steps, midpoints to round-off as
+    the crack amplifies it (the positions of the two files differ by 1e-15; after 545
+    breaks the midpoints by 3.5e-8 with the default predicted Verlet, 3.3e-10 with plain
+    Verlet: they grow about 9 and 4 times every 100 breaks)."""
     s = build_strip(StripParams(W=50, L=275, prestrain=0.035, u_th=0.1))
     write_data(s, tmp_path / "strip.data")
     built = _crack(tmp_path, "built", [])
     read = _crack(tmp_path, "read", ["-var", "data", str(tmp_path / "strip.data")])
     assert len(built) > 500
     assert np.array_equal(built[:, [0, 2, 3]], read[:, [0, 2, 3]])
-    assert np.abs(built[:, 4:6] - read[:, 4:6]).max() < 1e-9
+    assert np.abs(built[:, 4:6] - read[:, 4:6]).max() < 1e-6
 
 
 def test_a_missing_data_file_is_an_error_not_a_built_strip(tmp_path):

@@ -49,6 +49,8 @@ _OWNER = "CrackParams"
 #: most time steps a run may ask for (LAMMPS counts steps in 64 bits; this is a
 #: year of a small strip on one core)
 MAX_STEPS = 10**10
+#: the crack deck's integrators (in.crack.lmp; stability limits in analysis.stability)
+INTEGRATORS = ("verlet", "verlet_predict", "heun")
 #: most output steps between two outputs
 MAX_EVERY = 10**9
 
@@ -101,8 +103,10 @@ class CrackParams:
     dt : float
         Time step [sqrt(m/K)], 0 < dt <= the stability limit of the integrator.
     integrator : str
-        "verlet" (velocity Verlet, fix nve/2d) or "heun" (fix heun, the paper's
-        method: two force evaluations per step).
+        "verlet_predict" (fix nve/2d predict yes: the dashpots see the velocity
+        predicted at the end of the step, second order in dt; the default), "verlet"
+        (velocity Verlet, fix nve/2d: they see the half-step velocity, first order) or
+        "heun" (fix heun, the paper's method: two force evaluations per step).
     seed_speed : float
         Speed of the seed cut [a / sqrt(m/K)], 0 < seed_speed < c_T/2.
     seed_release : float
@@ -166,9 +170,11 @@ class CrackParams:
     u_th: float = _f(0.1, "uth", "breaking threshold on |r - r0| [a]")
     K: float = _f(1.0, "K", "spring constant")
     dt: float = _f(0.05, "dt", "time step")
-    integrator: str = _f("verlet", "integrator", "verlet (fix nve/2d) or heun (the paper's, "
-                                                 "2 force evaluations per step)",
-                         choices=("verlet", "heun"))
+    integrator: str = _f("verlet_predict", "integrator", "verlet (fix nve/2d), verlet_predict (the "
+                                                 "dashpots at the predicted velocity: second "
+                                                 "order) or heun (the paper's, 2 force "
+                                                 "evaluations per step)",
+                         choices=INTEGRATORS)
     seed_speed: float = _f(0.05, "seed_speed", "speed of the seed cut [a/time]")
     seed_release: float = _f(3.0, "seed_release", "stop cutting when the tip leads the cut "
                                                    "by this [a]; 0: never")
@@ -230,7 +236,7 @@ class CrackParams:
         set_("u_th", as_float(o, "u_th", self.u_th, 0.0, 1.0, lo_open=True, hi_open=True))
         set_("K", as_float(o, "K", self.K, 0.0, 1e6, lo_open=True))
         set_("dt", as_float(o, "dt", self.dt, 0.0, 10.0, lo_open=True, need="dt > 0"))
-        one_of(o, "integrator", self.integrator, ("verlet", "heun"))
+        one_of(o, "integrator", self.integrator, INTEGRATORS)
         require(o, "forced", self.forced, isinstance(self.forced, bool), "True or False")
         require(o, "crack_line_only", self.crack_line_only,
                 isinstance(self.crack_line_only, bool), "True or False")

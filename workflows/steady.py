@@ -46,6 +46,11 @@ __all__ = ["SteadyParams", "run_steady", "steady_curves", "branch_features", "pl
 _OWNER = "SteadyParams"
 
 
+#: the forced cracks' integrator: velocity Verlet, with which docs/steady_state.md was made
+#: (CrackParams defaults to verlet_predict since issue 16)
+INTEGRATOR = "verlet"
+
+
 @dataclass(frozen=True)
 class SteadyParams:
     """The forced cracks of one steady-state study (lattice units).
@@ -99,7 +104,7 @@ class SteadyParams:
     def time_step(self, eta0: float) -> float:
         if self.dt is not None:
             return self.dt
-        return min(0.02, 0.5 * stability.dt_crit_closed_form("verlet", eta0))
+        return min(0.02, 0.5 * stability.dt_crit_closed_form(INTEGRATOR, eta0))
 
     def members(self) -> list[dict]:
         """One CrackParams dict per forced crack (the sweep's members)."""
@@ -113,6 +118,7 @@ class SteadyParams:
             for eta0 in self.eta0:
                 for v in self.speeds:
                     out.append({"W": W, "eta0": eta0, "strain": strain, "forced": True,
+                                "integrator": INTEGRATOR,
                                 "seed_speed": v * cR, "window": window, "advance": advance,
                                 "dt": self.time_step(eta0),
                                 "tmax": round(1.2 * advance / (v * cR) + 50.0, 1),
@@ -121,6 +127,8 @@ class SteadyParams:
 
 
 def _toml_value(v) -> str:
+    if isinstance(v, str):
+        return json.dumps(v)
     if isinstance(v, (bool, np.bool_)):
         return "true" if v else "false"
     if isinstance(v, (float, np.floating)):
