@@ -74,6 +74,8 @@ def _driven_target(omega, dt, eta0, integrator, K=1.0):
     dt = 0: the equation of motion, w^2 = omega^2/(1 - i omega eta0/K).  Otherwise
     the integrator's recurrence with z = exp(-i omega dt) per step:
     verlet (half-step damping)  w^2 (h^2 + E h (1 - 1/z)) = 2 - z - 1/z;
+    verlet_predict              w^2 (h^2 + E h (3/2 - 2/z + 1/(2 z^2))) = 2 - z - 1/z
+                                (the damping on v(n-1/2) + dt/2 a(n-1));
     heun                      z = R(h lambda), R(x) = 1 + x + x^2/2, with lambda a
                               root of lambda^2 + E w^2 lambda + w^2 = 0.
     """
@@ -85,11 +87,14 @@ def _driven_target(omega, dt, eta0, integrator, K=1.0):
     z = np.exp(-1j * omega * h)
     if integrator == "verlet":
         w2 = (2 - z - 1 / z) / (h * h + E * h * (1 - 1 / z))
+    elif integrator == "verlet_predict":
+        w2 = (2 - z - 1 / z) / (h * h + E * h * (1.5 - 2 / z + 0.5 / (z * z)))
     elif integrator == "heun":
         lam = (-1 + np.sqrt(2 * z - 1)) / h
         w2 = -lam**2 / (1 + E * lam)
     else:
-        raise ValueError(f"integrator must be 'verlet' or 'heun', got {integrator!r}")
+        raise ValueError(f"integrator must be 'verlet', 'verlet_predict' or 'heun', "
+                         f"got {integrator!r}")
     return w2
 
 
@@ -141,7 +146,7 @@ def discrete_mode_roots(k, branch="L", eta0=0.0, dt=0.0, integrator="verlet", K=
 
     dt = 0: the roots of s^2 + (eta0/K) w^2 s + w^2 = 0 (as
     :func:`theory.damped_mode_roots`); otherwise s = ln(z)/dt with z the nonzero
-    roots of :func:`stability.characteristic_polynomial`.  Ordered by decreasing
+    two largest roots of :func:`stability.characteristic_polynomial`.  Ordered by decreasing
     Re s (the slowest decay first), then by decreasing Im s.
     """
     w2 = float(np.real(theory.branch_frequency_squared(k, AXIS, branch, K, m, a)))
@@ -152,8 +157,10 @@ def discrete_mode_roots(k, branch="L", eta0=0.0, dt=0.0, integrator="verlet", K=
     else:
         coeffs = stability.characteristic_polynomial(integrator,
                                                      math.sqrt(w2), dt, eta0, K, m)
+        # the mode's two roots: the largest (Verlet's third root is 0, predicted
+        # Verlet's a small spurious one, -sigma/2 over the product of the two)
         z = np.roots(coeffs)
-        z = z[np.abs(z) > 1e-12][:2]
+        z = z[np.argsort(-np.abs(z))][:2]
         s = np.log(z.astype(complex)) / dt
     return order_roots(s)
 

@@ -75,13 +75,17 @@ def test_short_wavelength_standing_wave(tmp_path, pol):
 
 
 @pytest.mark.parametrize("pol,n,integrator", [("L", 8, "verlet"), ("T", 16, "verlet"),
-                                              ("L", 32, "heun")],
-                         ids=["L-underdamped-verlet", "T-underdamped-verlet", "L-overdamped-heun"])
+                                              ("L", 32, "heun"), ("L", 8, "verlet_predict"),
+                                              ("L", 32, "verlet_predict")],
+                         ids=["L-underdamped-verlet", "T-underdamped-verlet", "L-overdamped-heun",
+                              "L-underdamped-predict", "L-overdamped-predict"])
 def test_damped_standing_wave(tmp_path, pol, n, integrator):
     """eta0 = 1, dt = 0.01: both temporal roots s (decay -Re s, frequency Im s) against
     theory.damped_mode_roots within 2 % (Verlet's half-step damping is first order in dt:
     0.3-0.5 % here), against the integrator's exact roots within 1e-5, and the
-    dashpot recovered from the recurrence is eta0 within 1e-5."""
+    dashpot recovered from the recurrence is eta0 within 1e-5 (for predicted Verlet from
+    its cubic; its roots are within 2e-3 of the exact ones: 1.1e-5 underdamped, 1.5e-4
+    and 1.2e-3 overdamped, where plain Verlet's are 1.8e-3, 1.5e-2 and 4.1e-2)."""
     p = W.StandingWave(ny=64, n=n, pol=pol, eta0=1.0, dt=0.01, integrator=integrator, periods=3)
     r = W.run_standing(p, tmp_path)
     kvec = np.array([0.0, p.k])
@@ -93,6 +97,8 @@ def test_damped_standing_wave(tmp_path, pol, n, integrator):
         assert s.real == pytest.approx(s_th.real, rel=2e-2)
         assert abs(s.imag) == pytest.approx(abs(s_th.imag), rel=2e-2, abs=1e-9)
         assert s == pytest.approx(s_dt, rel=1e-5)
+        if integrator == "verlet_predict":
+            assert s == pytest.approx(s_th, rel=2e-3)
     assert r.eta0_inferred == pytest.approx(1.0, rel=1e-5)
 
 
@@ -114,6 +120,22 @@ def test_driven_wave_attenuation(tmp_path):
     assert r.k_plus == pytest.approx(r.k_minus, rel=1e-4)
     assert r.residual < 1e-3 and abs(r.k_previous - r.k) < 1e-4 * abs(r.k)
     assert r.alpha / theory.paper_continuum_attenuation(p.omega, "L", 1.0) - 1 > 0.04
+
+
+def test_driven_wave_predicted_verlet_is_second_order(tmp_path):
+    """The wave of test_driven_wave_attenuation with predicted dashpot velocities: alpha and
+    Re k match the damped lattice dispersion at the run's dt (the recurrence of
+    dispersion._driven_target) within 1e-4, and theory.damped_wavenumber itself within
+    5e-5 (measured: alpha 1.0e-5 and Re k 4.5e-6 off; plain Verlet's alpha is 2.2e-3 off at
+    this dt, 0.0048)."""
+    p = W.DrivenWave(omega=0.6 * D.paper_omega_max(1.0), pol="L", eta0=1.0, window_time=20.0,
+                     integrator="verlet_predict")
+    r = W.run_driven(p, tmp_path)
+    k = complex(theory.damped_wavenumber(p.omega, "y", "L", 1.0))
+    assert r.alpha == pytest.approx(r.k_discrete.imag, rel=1e-4)
+    assert r.k.real == pytest.approx(r.k_discrete.real, rel=1e-4)
+    assert r.alpha == pytest.approx(k.imag, rel=5e-5)
+    assert r.k.real == pytest.approx(k.real, rel=5e-5)
 
 
 def test_driven_wave_heun_moving_source(tmp_path):
@@ -161,7 +183,7 @@ def test_lattice_meets_continuum_at_long_wavelength(branch):
     assert kl.imag / complex(D.continuum_wavenumber(0.8 * wm, branch, 1.0)).imag - 1 > 0.05
 
 
-@pytest.mark.parametrize("integrator", ["verlet", "heun"])
+@pytest.mark.parametrize("integrator", ["verlet", "verlet_predict", "heun"])
 def test_discrete_dispersion_tends_to_the_exact_one(integrator):
     w = 1.0
     k0 = complex(theory.damped_wavenumber(w, "y", "L", 1.0))
@@ -209,7 +231,7 @@ def test_bad_parameters(cls, kwargs, message):
     ("mode", "sloshing", "mode = sloshing is not allowed; use standing, pulse or driven"),
     ("pol", "Z", "pol = Z is not allowed; use L (along y) or T (along x)"),
     ("dt", "0.5", "dt = 0.5 exceeds the verlet stability limit dt_crit = 0.2910"),
-    ("integrator", "rk4", "integrator = rk4 is not allowed; use verlet or heun"),
+    ("integrator", "rk4", "integrator = rk4 is not allowed; use verlet, verlet_predict or heun"),
     ("drive", "move", "drive = move needs integrator = verlet"),
 ])
 def test_deck_refuses_bad_variables(tmp_path, var, value, message):

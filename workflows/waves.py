@@ -84,9 +84,10 @@ __all__ = [
 
 DECK = "in.waves.lmp"
 POLARISATIONS = ("L", "T")
-#: integrators of the deck: ``verlet`` (fix nve, dashpots at half-step velocities) and
-#: ``heun`` (fix heun); the names of :mod:`viscocrack.analysis.stability` and in.crack.lmp
-INTEGRATORS = ("verlet", "heun")
+#: integrators of the deck: ``verlet`` (fix nve, dashpots at half-step velocities),
+#: ``verlet_predict`` (fix nve/2d predict yes, at the predicted velocity) and ``heun``
+#: (fix heun); the names of :mod:`viscocrack.analysis.stability` and in.crack.lmp
+INTEGRATORS = ("verlet", "verlet_predict", "heun")
 DRIVES = ("force", "move")
 
 
@@ -98,7 +99,8 @@ def _check(cls, name, value, ok, need):
 def _check_common(cls, p):
     _check(cls, "pol", p.pol, p.pol in POLARISATIONS, "'L' (along y) or 'T' (along x)")
     _check(cls, "eta0", p.eta0, p.eta0 >= 0, "eta0 >= 0")
-    _check(cls, "integrator", p.integrator, p.integrator in INTEGRATORS, "'verlet' or 'heun'")
+    _check(cls, "integrator", p.integrator, p.integrator in INTEGRATORS,
+           "'verlet', 'verlet_predict' or 'heun'")
     _check(cls, "amp", p.amp, 0 < p.amp <= 1e-2, "0 < amp <= 1e-2 (linear waves)")
     _check(cls, "nx", p.nx, p.nx >= 4 and p.nx % 2 == 0, "an even nx >= 4")
 
@@ -115,7 +117,8 @@ def _check_dt(cls, name, dt, integrator, eta0):
     if integrator == "heun" and eta0 == 0:
         return
     dtc = stability.dt_crit_closed_form(integrator, eta0)
-    label = "velocity-Verlet" if integrator == "verlet" else "Heun"
+    label = {"verlet": "velocity-Verlet", "verlet_predict": "predicted velocity-Verlet"}.get(
+        integrator, "Heun")
     _check(cls, name, dt, dt < dtc, f"{name} < {dtc:.4f} ({label} limit for eta0 = {eta0})")
 
 
@@ -274,7 +277,7 @@ class DrivenWave:
         _check("DrivenWave", "omega", self.omega, self.omega > 0, "omega > 0")
         _check("DrivenWave", "lockin", self.lockin, self.lockin in ("hann", "box"), "'hann' or 'box'")
         _check("DrivenWave", "drive", self.drive, self.drive in DRIVES, "'force' or 'move'")
-        _check("DrivenWave", "drive", self.drive, self.drive == "force" or self.integrator == "verlet",
+        _check("DrivenWave", "drive", self.drive, self.drive == "force" or self.integrator != "heun",
                "'force' with integrator 'heun' (fix heun allows no other integrating fix)")
         _check("DrivenWave", "eta0", self.eta0, self.eta0 > 0, "eta0 > 0 (damped waves)")
         _check("DrivenWave", "d_min", self.d_min, self.d_min >= 0.5, "d_min >= 0.5 a")
@@ -433,6 +436,17 @@ def run_standing(p: StandingWave, workdir=None) -> StandingResult:
     if p.integrator == "verlet":
         w2 = float(np.real((1 - z[0]) * (1 - z[1]))) / h**2
         E = float(np.real(1 - z[0] * z[1])) / (w2 * h)
+    elif p.integrator == "verlet_predict":
+        # the cubic (stability.characteristic_polynomial) at each root is linear in
+        # s^2 = w^2 h^2 and sigma = E w^2 h: the real and imaginary parts at both roots
+        # (a complex pair, or two real roots of an overdamped mode), in least squares
+        zz = np.asarray(z[:2], complex)
+        a, b = zz * zz, 1.5 * zz * zz - 2.0 * zz + 0.5
+        rhs = -(zz**3 - 2.0 * zz * zz + zz)
+        A = np.concatenate([np.stack([a.real, b.real], 1), np.stack([a.imag, b.imag], 1)])
+        s2, sigma = np.linalg.lstsq(A, np.concatenate([rhs.real, rhs.imag]), rcond=None)[0]
+        w2 = float(s2) / h**2
+        E = float(sigma) / (w2 * h)
     else:
         lam = (-1 + np.sqrt(2 * z - 1)) / h
         w2 = float(np.real(lam[0] * lam[1]))
