@@ -1,4 +1,5 @@
-"""Accuracy against cost of the two integrators (velocity Verlet = fix nve, Heun = fix heun).
+"""Accuracy against cost of the integrators (velocity Verlet = fix nve, predicted Verlet =
+fix nve/2d predict yes, Heun = fix heun).
 
 For fixed physical questions, the error against wall time and force evaluations over
 a range of dt, for both integrators:
@@ -101,9 +102,12 @@ def wave_question(quick: bool) -> list[dict]:
         from viscocrack.workflows.waves import attenuation_error
     except ImportError:
         return []
+    from viscocrack.analysis.stability import dt_crit_closed_form
+
     rows = []
-    for integ in ("verlet", "heun"):
-        for dt in (0.2, 0.1, 0.05, 0.025):
+    for integ in ("verlet", "verlet_predict", "heun"):
+        # the driven wave has eta0 = 1: predicted Verlet's limit is 0.1602
+        for dt in [d for d in (0.2, 0.1, 0.05, 0.025) if d < dt_crit_closed_form(integ, 1.0)]:
             t0 = time.perf_counter()
             err, evals = attenuation_error(integ, dt)
             rows.append({"integrator": integ, "dt": dt, "error": err,
@@ -119,7 +123,7 @@ def chart(rows: list[dict], question: str, ylabel: str) -> pathlib.Path:
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(1, 2, figsize=(9, 3.6))
-    for integ, style in (("verlet", "o-"), ("heun", "s--")):
+    for integ, style in (("verlet", "o-"), ("verlet_predict", "v-."), ("heun", "s--")):
         sel = [r for r in rows if r["integrator"] == integ and 0 < r["error"] < float("inf")]
         if not sel:
             continue
@@ -170,7 +174,8 @@ def main(argv=None) -> int:
     for q in args.questions.split(","):
         results[q] = funcs[q](args.quick)
     (HERE / "accuracy.json").write_text(json.dumps(results, indent=1) + "\n")
-    lines = ["# Accuracy against cost: velocity Verlet (fix nve) and Heun (fix heun)", "",
+    lines = ["# Accuracy against cost: velocity Verlet (fix nve), predicted Verlet (fix nve/2d "
+             "predict yes, the wave) and Heun (fix heun)", "",
              "Made by `python benchmarks/accuracy.py" + (" --quick" if args.quick else "") + "`; "
              "wall times are of one run each on this machine (shared; compare within a table). "
              "These runs break bonds at the step; breaking at the crossing (the default since "
@@ -194,7 +199,9 @@ def main(argv=None) -> int:
             lines += [f"| {r['integrator']} | {r['dt']:g} | {r['energy_residual']:.2g} |" for r in rows]
             both = [r for r in rows if r["error"] <= tol and r["energy_residual"] <= 1e-3]
             pick = min(both, key=lambda r: r["force_evals"]) if both else None
-            lines += ["", "Conclusion (the CLI default): the cheapest run whose terminal velocity is within "
+            lines += ["", "Conclusion (among these step-breaking runs; the CLI default since issue 16 "
+                      "is predicted Verlet breaking at the crossing, ACCURACY_COST.md): the "
+                      "cheapest run whose terminal velocity is within "
                       f"{tol:g} c_R of the reference and whose energy books close to 1e-3 is " +
                       (f"**{pick['integrator']} at dt = {pick['dt']:g}**." if pick else "none of these."), ""]
     (HERE / "ACCURACY.md").write_text("\n".join(lines) + "\n")
