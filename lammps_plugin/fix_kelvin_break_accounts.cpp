@@ -91,7 +91,9 @@ void FixKelvinBreakAccounts::init()
   verlet = nullptr;
   for (auto f : vccompat::get_fix_list(modify)) {
     if (auto h = dynamic_cast<FixViscocrackHeun *>(f)) heun = h;
-    if (auto g = dynamic_cast<FixViscocrackNVE2D *>(f)) verlet = g;
+    // (with predict yes the only one: FixViscocrackNVE2D::init)
+    if (auto g = dynamic_cast<FixViscocrackNVE2D *>(f))
+      if (!verlet || g->predicts()) verlet = g;
   }
   // LAMMPS picks the topology builder at init (partial if a broken bond exists)
   broke_here = partial_topology = 0;

@@ -127,7 +127,8 @@ void FixKelvinBreakWindow::init()
     error->all(FLERR, "Fix kelvin/break/window: the strip must not be periodic along y");
   verlet = nullptr;
   for (auto f : vccompat::get_fix_list(modify))
-    if (auto g = dynamic_cast<FixViscocrackNVE2D *>(f)) verlet = g;
+    if (auto g = dynamic_cast<FixViscocrackNVE2D *>(f))
+      if (!verlet || g->predicts()) verlet = g;
   for (auto f : vccompat::get_fix_list(modify))
     if (dynamic_cast<FixViscocrackHeun *>(f))
       error->all(FLERR, "Fix kelvin/break/window works with velocity-Verlet integrators (fix "

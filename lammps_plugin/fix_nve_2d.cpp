@@ -25,6 +25,7 @@
 #include "comm.h"
 #include "force.h"
 #include "memory.h"
+#include "modify.h"
 #include "update.h"
 
 #include <cstring>
@@ -51,6 +52,7 @@ FixViscocrackNVE2D::FixViscocrackNVE2D(LAMMPS *_lmp, int narg, char **arg) :
   if (predict) {
     comm_forward = 4;
     maxexchange = 4;
+    create_attribute = 1;
     grow_arrays(atom->nmax);
     atom->add_callback(Atom::GROW);
   }
@@ -73,6 +75,24 @@ void FixViscocrackNVE2D::init()
   reset_dt();
   if (utils::strmatch(update->integrate_style, "^respa"))
     error->all(FLERR, "Fix nve/2d does not support run_style respa");
+  if (!predict) return;
+  // atoms outside the group keep the velocity they have when this fix predicts: a fix
+  // that sets velocities later in initial_integrate would leave theirs a step behind;
+  // and the books and the window follow one prediction
+  int after = 0;
+  for (auto f : vccompat::get_fix_list(modify)) {
+    if (f == this) {
+      after = 1;
+      continue;
+    }
+    if (dynamic_cast<FixViscocrackNVE2D *>(f))
+      error->all(FLERR, "Fix nve/2d predict yes: fix {} is a second fix nve/2d; with predict "
+                        "yes it must be the only one", f->id);
+    if (after && f->time_integrate)
+      error->all(FLERR, "Fix nve/2d predict yes: fix {} ({}) integrates atoms and is defined "
+                        "after it; define it before, so that the prediction sees the velocities "
+                        "it sets", f->id, f->style);
+  }
 }
 
 void FixViscocrackNVE2D::reset_dt()
@@ -146,7 +166,11 @@ void FixViscocrackNVE2D::final_integrate()
 
 double **FixViscocrackNVE2D::predicted() const
 {
-  return (predict && pv_step == update->ntimestep && !update->setupflag) ? pv : nullptr;
+  // a step of a run (not its setup, not a minimization after a run ended at this step)
+  return (predict && pv_step == update->ntimestep && !update->setupflag &&
+          update->whichflag == 1)
+      ? pv
+      : nullptr;
 }
 
 void FixViscocrackNVE2D::rest(int i)
@@ -159,6 +183,15 @@ void FixViscocrackNVE2D::rest(int i)
 void FixViscocrackNVE2D::grow_arrays(int nmax)
 {
   memory->grow(pv, nmax, 4, "nve/2d:pv");
+}
+
+void FixViscocrackNVE2D::set_arrays(int i)
+{
+  // an atom created in a step (fix deposit ...): its own velocity, no change
+  double **v = atom->v;
+  pv[i][0] = v[i][0];
+  pv[i][1] = v[i][1];
+  pv[i][2] = pv[i][3] = 0.0;
 }
 
 void FixViscocrackNVE2D::copy_arrays(int i, int j, int)

@@ -196,3 +196,28 @@ def test_deck_guards_the_predicted_stability_limit(tmp_path):
     assert proc.returncode != 0
     assert ("ERROR: dt = 0.2 exceeds the verlet_predict stability limit dt_crit = 0.1602"
             in proc.stdout)
+
+
+@pytest.mark.parametrize("fixes,message", [
+    (["fix a all nve/2d predict yes", "fix b all nve/2d"],
+     "fix b is a second fix nve/2d; with predict yes it must be the only one"),
+    (["fix a all nve/2d predict yes", "group one id 1", "fix m one move linear 0.1 0 0"],
+     r"fix m \(move\) integrates atoms and is defined after it; define it before"),
+])
+def test_a_prediction_that_would_be_stale_is_refused(lmp, tmp_path, fixes, message):
+    """Atoms outside the group keep, in the prediction, the velocity they have when fix
+    nve/2d runs: a later integrating fix would leave theirs a step behind, so it is an
+    error at the run; before it, it is not."""
+    setup_two(lmp, tmp_path, 1.0 + A, K, 0.5)
+    lmp.commands_list(fixes)
+    with pytest.raises(Exception, match=message):
+        lmp.command("run 1")
+
+
+def test_a_moving_fix_defined_before_the_prediction_is_accepted(lmp, tmp_path):
+    """fix move before fix nve/2d predict yes (the waves scene's drive = move) runs: the
+    check refuses only the fixes after it."""
+    setup_two(lmp, tmp_path, 1.0 + A, K, 0.5)
+    lmp.commands_list(["group one id 1", "group two id 2", "fix m one move linear 0.1 0 0",
+                       "fix a two nve/2d predict yes", "run 10"])
+    assert lmp.numpy.extract_atom("v")[0, 0] == pytest.approx(0.1)
