@@ -307,7 +307,10 @@ void FixKelvinBreakAccounts::setup_pre_force(int)
   swapped = 0;
   ghosts_dirty = 1;
   const int nlocal = atom->nlocal;
-  continuation = update->whichflag == 1 && !heun && kick_step == update->ntimestep;
+  // (the same scheme too: a run that goes on with another integrator, e.g. predict yes
+  // after predict no, starts afresh, its books dropping what the other one left pending)
+  continuation = update->whichflag == 1 && !heun && kick_step == update->ntimestep &&
+      pending_weight == KelvinScheme::pending_weight(stage());
   if (!continuation) {
     // a fresh start: what the last evaluation still had pending is dropped
     for (int i = 0; i < nlocal; i++) heat[i] -= pending_weight * heat_last[i];

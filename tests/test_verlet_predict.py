@@ -221,3 +221,42 @@ def test_a_moving_fix_defined_before_the_prediction_is_accepted(lmp, tmp_path):
     lmp.commands_list(["group one id 1", "group two id 2", "fix m one move linear 0.1 0 0",
                        "fix a two nve/2d predict yes", "run 10"])
     assert lmp.numpy.extract_atom("v")[0, 0] == pytest.approx(0.1)
+
+
+def test_a_run_that_changes_the_scheme_starts_afresh(lmp, tmp_path):
+    """A second run with the prediction switched on is not a continuation of the first: it
+    starts as a fresh run from the same state (its setup gives the dashpots v(n), not the
+    half-step velocities of the scheme that ran before): the same positions after 200
+    steps as a run read from a data file of that state, to 1e-12 (9.2e-7 off when it was
+    taken for a continuation)."""
+    from viscocrack.workflows import open_lammps
+
+    def scene(handle, data=None):
+        if data is None:
+            thermal_lattice(handle, tmp_path, T=0.02, eta0=1.0, dt=0.02,
+                            style_args="break off", nx=12, ny=12, integrator="verlet")
+        else:
+            from conftest import preamble
+            handle.commands_list(preamble("p p p"))
+            handle.command("bond_style kelvin/break break off")
+            handle.command(f"read_data {data}")
+            handle.command("bond_coeff 1 1.0 1.0 1.0 0.1")
+            handle.command("timestep 0.02")
+
+    scene(lmp)
+    lmp.command("run 100")
+    lmp.command(f"write_data {tmp_path / 'state.data'}")
+    lmp.command("unfix nve")
+    lmp.command("unfix 2d")
+    lmp.command("fix int all nve/2d predict yes")
+    lmp.command("run 200")
+    ids = np.array(lmp.numpy.extract_atom("id"))
+    x = np.array(lmp.numpy.extract_atom("x"))[:, :2][np.argsort(ids)]
+    other = open_lammps()
+    scene(other, tmp_path / "state.data")
+    other.command("fix int all nve/2d predict yes")
+    other.command("run 200")
+    ids = np.array(other.numpy.extract_atom("id"))
+    x_fresh = np.array(other.numpy.extract_atom("x"))[:, :2][np.argsort(ids)]
+    other.close()
+    assert np.max(np.abs(x - x_fresh)) < 1e-12
