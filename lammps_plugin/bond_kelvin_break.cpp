@@ -201,6 +201,7 @@ namespace KelvinBlock {
   template <int TWO_D, int PRED>
   static inline __attribute__((always_inline)) int terms_body(Block &b, int both, double nhdtw)
   {
+    static_assert(!PRED || TWO_D, "fix nve/2d predicts in 2d scenes only");
     int beyond = 0;
     for (int j = 0; j < SIZE; j++) {
       const double dx = b.dx[j], dy = b.dy[j], dz = TWO_D ? 0.0 : b.dz[j];
@@ -224,7 +225,7 @@ namespace KelvinBlock {
       b.fbond[j] = fel + fdmp;
       // dashpot power eta0 (n.dv)^2 = -fdmp (r n.dv), times the step's weight
       if (PRED) {
-        const double rdd = dx * b.ddx[j] + dy * b.ddy[j] + (TWO_D ? 0.0 : dz * b.ddz[j]);
+        const double rdd = dx * b.ddx[j] + dy * b.ddy[j];
         b.q[j] = nhdtw * (fdmp * rdv + b.eta[j] * (rdd + b.start * (0.5 * rdv - rdd)) * rdd * rinv2);
       } else
         b.q[j] = nhdtw * fdmp * rdv;
@@ -237,7 +238,6 @@ namespace KelvinBlock {
   VC_TERMS(terms_generic_2d, 1, 0)
   VC_TERMS(terms_generic_3d, 0, 0)
   VC_TERMS(terms_generic_2d_pred, 1, 1)
-  VC_TERMS(terms_generic_3d_pred, 0, 1)
 #if VISCOCRACK_X86_DISPATCH
   // packed square roots and divisions: on x86 the scalar ones share one divider,
   // so four lanes of them cost about what one lane costs
@@ -249,22 +249,22 @@ namespace KelvinBlock {
   VC_TERMS_AVX2(terms_avx2_2d, 1, 0)
   VC_TERMS_AVX2(terms_avx2_3d, 0, 0)
   VC_TERMS_AVX2(terms_avx2_2d_pred, 1, 1)
-  VC_TERMS_AVX2(terms_avx2_3d_pred, 0, 1)
 #undef VC_TERMS_AVX2
 #endif
 #undef VC_TERMS
 
   TermsFn select(int simd, int two_d, int pred, const char **name)
   {
+    if (pred && !two_d) return nullptr;    // no prediction in 3d (fix nve/2d)
 #if VISCOCRACK_X86_DISPATCH
     if (simd && __builtin_cpu_supports("avx2")) {
       *name = "avx2";
-      if (pred) return two_d ? terms_avx2_2d_pred : terms_avx2_3d_pred;
+      if (pred) return terms_avx2_2d_pred;
       return two_d ? terms_avx2_2d : terms_avx2_3d;
     }
 #endif
     *name = "generic";
-    if (pred) return two_d ? terms_generic_2d_pred : terms_generic_3d_pred;
+    if (pred) return terms_generic_2d_pred;
     return two_d ? terms_generic_2d : terms_generic_3d;
   }
 
@@ -325,7 +325,6 @@ template <int EVFLAG, int NEWTON_BOND, int VDAMP, int TWO_D> void BondKelvinBrea
       b.dvy[j] = pv[i1].uy - pv[i2].uy;
       b.ddx[j] = pv[i1].ddx - pv[i2].ddx;
       b.ddy[j] = pv[i1].ddy - pv[i2].ddy;
-      if (!TWO_D) b.ddz[j] = 0.0;
     } else {
       b.dvx[j] = v[i1].x - v[i2].x;
       b.dvy[j] = v[i1].y - v[i2].y;
@@ -400,7 +399,7 @@ template <int EVFLAG, int NEWTON_BOND, int VDAMP, int TWO_D> void BondKelvinBrea
     for (int j = nb; j < SIZE; j++) {
       b.dx[j] = 1.0;
       b.dy[j] = b.dz[j] = b.dvx[j] = b.dvy[j] = b.dvz[j] = 0.0;
-      b.ddx[j] = b.ddy[j] = b.ddz[j] = 0.0;
+      b.ddx[j] = b.ddy[j] = 0.0;
       b.uth[j] = INFINITY;
     }
 

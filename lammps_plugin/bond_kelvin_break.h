@@ -25,7 +25,7 @@ namespace KelvinBlock {
   constexpr int SIZE = 32;
   struct alignas(32) Block {
     double dx[SIZE], dy[SIZE], dz[SIZE], dvx[SIZE], dvy[SIZE], dvz[SIZE];    // in
-    double ddx[SIZE], ddy[SIZE], ddz[SIZE];    // in, predicted Verlet: see terms_body
+    double ddx[SIZE], ddy[SIZE];    // in, predicted Verlet (2d): see terms_body
     double k[SIZE], r0[SIZE], eta[SIZE], uth[SIZE];                          // in
     double r[SIZE], dr[SIZE], rdv[SIZE], fel[SIZE], fdmp[SIZE];              // out
     double fbond[SIZE], q[SIZE];    // out: force / r and heat of an intact bond
@@ -34,8 +34,8 @@ namespace KelvinBlock {
   // fills the block's out columns; returns nonzero if a bond is beyond its threshold
   // (both: |dr| counts, else dr); nhdtw: minus the heat weight of this evaluation
   using TermsFn = int (*)(Block &, int both, double nhdtw);
-  // simd 0: the generic build; pred: the heat of predicted Verlet (dd columns read);
-  // name: "avx2" or "generic"
+  // simd 0: the generic build; pred: the heat of predicted Verlet (dd columns read; 2d
+  // only, nullptr in 3d); name: "avx2" or "generic"
   TermsFn select(int simd, int two_d, int pred, const char **name);
 }    // namespace KelvinBlock
 

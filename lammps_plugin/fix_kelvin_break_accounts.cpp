@@ -92,8 +92,7 @@ void FixKelvinBreakAccounts::init()
   for (auto f : vccompat::get_fix_list(modify)) {
     if (auto h = dynamic_cast<FixViscocrackHeun *>(f)) heun = h;
     // (with predict yes the only one: FixViscocrackNVE2D::init)
-    if (auto g = dynamic_cast<FixViscocrackNVE2D *>(f))
-      if (!verlet || g->predicts()) verlet = g;
+    if (auto g = dynamic_cast<FixViscocrackNVE2D *>(f)) verlet = g;
   }
   // LAMMPS picks the topology builder at init (partial if a broken bond exists)
   broke_here = partial_topology = 0;
@@ -113,6 +112,11 @@ int FixKelvinBreakAccounts::first_after_fresh_setup() const
 double **FixKelvinBreakAccounts::prediction() const
 {
   return verlet ? verlet->predicted() : nullptr;
+}
+
+FixViscocrackNVE2D *FixKelvinBreakAccounts::predictor() const
+{
+  return (verlet && verlet->predicts()) ? verlet : nullptr;
 }
 
 /* ----------------------------------------------------------------------

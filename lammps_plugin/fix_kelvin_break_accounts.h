@@ -76,6 +76,8 @@ class FixKelvinBreakAccounts : public Fix, public KelvinBreakListener {
   // fix nve/2d's predictions for the current evaluation (FixViscocrackNVE2D::predicted:
   // ux uy ddx ddy per atom), or nullptr: the dashpots see atom->v
   double **prediction() const;
+  // that fix, if it predicts (fix kelvin/break/window puts the rows it moves at rest in it)
+  FixViscocrackNVE2D *predictor() const;
   // 1 in the first step's evaluation after the setup of a fresh run (not a continuation)
   int first_after_fresh_setup() const;
   // the bond style's force loop books every evaluation's dashpot work through this:

@@ -48,7 +48,7 @@ static inline int key_of(int di, int dj) { return (dj + 1) * 5 + (di + 2); }
 FixKelvinBreakWindow::FixKelvinBreakWindow(LAMMPS *_lmp, int narg, char **arg) :
     Fix(_lmp, narg, arg), ivar(-1), ahead(0.0), shift(10), hold(2), pending(-1), shift_rows(0),
     have_template(0), W(0), nrows(0), a(1.0), jlo(0), rows_moved(0), e_in(0.0), e_out(0.0),
-    ke_out(0.0), books(nullptr), verlet(nullptr)
+    ke_out(0.0), books(nullptr)
 {
   if (narg < 6 || strncmp(arg[3], "v_", 2) != 0)
     error->all(FLERR, "Fix kelvin/break/window needs: fix ID group kelvin/break/window v_tip "
@@ -125,10 +125,6 @@ void FixKelvinBreakWindow::init()
   if (domain->dimension != 2) error->all(FLERR, "Fix kelvin/break/window is for 2d strips");
   if (domain->yperiodic)
     error->all(FLERR, "Fix kelvin/break/window: the strip must not be periodic along y");
-  verlet = nullptr;
-  for (auto f : vccompat::get_fix_list(modify))
-    if (auto g = dynamic_cast<FixViscocrackNVE2D *>(f))
-      if (!verlet || g->predicts()) verlet = g;
   for (auto f : vccompat::get_fix_list(modify))
     if (dynamic_cast<FixViscocrackHeun *>(f))
       error->all(FLERR, "Fix kelvin/break/window works with velocity-Verlet integrators (fix "
@@ -438,7 +434,8 @@ void FixKelvinBreakWindow::do_shift(int nshift)
     books->retire(i);
   }
 
-  // ---- the rewiring
+  // ---- the rewiring (a moved atom is at rest in fix nve/2d's prediction too)
+  FixViscocrackNVE2D *const predictor = books->predictor();
   for (int i = 0; i < nlocal; i++) {
     const int c = column(tag[i]);
     const bigint j = row(tag[i]);
@@ -448,7 +445,7 @@ void FixKelvinBreakWindow::do_shift(int nshift)
       x[i][0] = col_x[c];
       x[i][1] = site_y(c, jn);
       v[i][0] = v[i][1] = v[i][2] = 0.0;
-      if (verlet) verlet->rest(i);
+      if (predictor) predictor->rest(i);
       type[i] = (jn == jtop) ? type_top[c] : type_mid[c];
       mask[i] = mask_of_type[type[i]];
       num_bond[i] = 0;

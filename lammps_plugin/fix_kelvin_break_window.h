@@ -62,7 +62,6 @@ class FixKelvinBreakWindow : public Fix {
   double e_in, e_out, ke_out;    // the ledger (global sums)
 
   FixKelvinBreakAccounts *books;
-  class FixViscocrackNVE2D *verlet;    // the integrator, if fix nve/2d (its predictions)
 
   void learn_template();
   void check_layout();
