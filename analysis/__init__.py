@@ -13,7 +13,8 @@ plumbing
     :mod:`~viscocrack.analysis.hdf5` (results groups).
 readers
     :func:`read_events` (broken-bond events), :func:`read_thermo` (LAMMPS log
-    thermo), :func:`universe` (MDAnalysis Universe of a data file + dump).
+    thermo), :func:`universe` (MDAnalysis Universe of a data file + dump),
+    :mod:`~viscocrack.analysis.lammps_data` (data files, their MDAnalysis topology).
 analyses
     :mod:`~viscocrack.analysis.tips` (tip history, crack tree, branches),
     :mod:`~viscocrack.analysis.velocity` (v(t), v(s), terminal velocity),

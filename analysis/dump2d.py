@@ -137,27 +137,28 @@ def _native_parser():
             fn = False
         else:
             fn.restype = ctypes.c_long
-            fn.argtypes = [ctypes.c_char_p, ctypes.c_long, ctypes.c_void_p, ctypes.c_long,
+            fn.argtypes = [ctypes.c_void_p, ctypes.c_long, ctypes.c_void_p, ctypes.c_long,
                            ctypes.POINTER(ctypes.c_long)]
         _NATIVE = fn
     return _NATIVE or None
 
 
 def _parse_rows(body, n_atoms, n_cols, where, native=True):
-    """The (n_atoms, n_cols) numbers of a frame's rows (bytes), by the C++ parser when
-    it is there and ``native``, else by numpy's loadtxt: the same correctly rounded
-    doubles.  A token that is no number, or rows of another length, is an error that
-    names ``where``."""
+    """The (n_atoms, n_cols) numbers of a frame's rows (bytes, or a memoryview of them:
+    parsed in place), by the C++ parser when it is there and ``native``, else by numpy's
+    loadtxt: the same correctly rounded doubles.  A token that is no number, or rows of
+    another length, is an error that names ``where``."""
     fn = _native_parser() if native else None
     if fn is not None:
         import ctypes
 
+        buf = np.frombuffer(body, dtype=np.uint8).ctypes.data if isinstance(body, memoryview) else body
         out = np.empty(n_atoms * n_cols)
         stop = ctypes.c_long(0)
-        n = fn(body, len(body), out.ctypes.data, out.size, ctypes.byref(stop))
+        n = fn(buf, len(body), out.ctypes.data, out.size, ctypes.byref(stop))
         if n == -1:
-            token = body[stop.value:stop.value + 40].split()[0].decode("utf-8", "replace")
-            row = body.count(b"\n", 0, stop.value)
+            token = bytes(body[stop.value:stop.value + 40]).split()[0].decode("utf-8", "replace")
+            row = bytes(body[:stop.value]).count(b"\n")
             raise ValueError(f"{where}: malformed frame (could not convert string "
                              f"{token!r} to float64 at row {row})")
         if n != out.size:

@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from .dump2d import _box_origin, _dump2d_reader
+from .lammps_data import dimensions, read_data, topology
 
 __all__ = [
     "EVENT_COLUMNS",
@@ -495,14 +496,16 @@ def universe(data, dump=None, *, dt=1.0, atom_style=DATA_ATOM_STYLE,
     """An MDAnalysis ``Universe`` of a lattice, optionally with its trajectory.
 
     The topology (atom IDs, types 1..5 -- bulk, left grip, right grip,
-    bottom edge, top edge --, masses and bonds) and the first coordinates come
-    from the LAMMPS data file, read with ``format="DATA"`` and
-    ``atom_style="id resid type x y z"`` (the layout of LAMMPS ``atom_style
-    bond``, as written by :func:`viscocrack.workflows.lattice.write_data`).
-    ``u.bonds`` are the bonds of the data file, i.e. the intact lattice.
+    bottom edge, top edge --, masses and bonds) and, without a dump, the
+    coordinates come from the LAMMPS data file with ``atom_style="id resid type x
+    y z"`` (the layout of LAMMPS ``atom_style bond``, as written by
+    :func:`viscocrack.workflows.lattice.write_data`): the universe MDAnalysis's
+    ``format="DATA"`` gives, read by :func:`~viscocrack.analysis.lammps_data.read_data`
+    about ten times faster. ``u.bonds`` are the bonds of the data file, i.e. the
+    intact lattice.
 
     A dump with ``x y z`` columns is read by MDAnalysis's ``LAMMPSDUMP``
-    reader (``Universe(data, dump, format="LAMMPSDUMP")``). A 2D custom dump
+    reader (``Universe(topology, dump, format="LAMMPSDUMP")``). A 2D custom dump
     without ``z`` (e.g. ``id type x y vx vy``), which that reader refuses, is
     read here one frame at a time with z = 0 and vz = 0 (the frames are indexed
     by byte offset once; memory does not grow with the dump; a truncated last
@@ -548,16 +551,25 @@ def universe(data, dump=None, *, dt=1.0, atom_style=DATA_ATOM_STYLE,
     if dump is not None:
         dump = _need_file(dump, "LAMMPS dump file")
 
+    d = read_data(data, atom_style=atom_style)
     try:
-        topo = mda.Universe(str(data), format="DATA", topology_format="DATA",
-                            atom_style=atom_style)
+        top = topology(d)
+    except ValueError:
+        raise
     except Exception as exc:
         raise ValueError(
             f"LAMMPS data file {str(data)!r} could not be read as atom_style "
             f"{atom_style!r} with bonds: {exc}"
         ) from exc
     if dump is None:
-        return topo
+        # the data file's frame, as MDAnalysis's DATA reader gives it (float32)
+        from MDAnalysis.coordinates.memory import MemoryReader
+
+        u = mda.Universe(top)
+        vel = None if d.velocities is None else d.velocities.astype(np.float32)[None]
+        u.load_new(d.positions.astype(np.float32)[None], format=MemoryReader,
+                   dimensions=dimensions(d), velocities=vel)
+        return u
 
     cols = _dump_columns(dump)
     if "id" not in cols:
@@ -565,8 +577,7 @@ def universe(data, dump=None, *, dt=1.0, atom_style=DATA_ATOM_STYLE,
                          "to match atoms to the data file)")
     if all(c in cols for c in "xyz"):
         try:
-            u = mda.Universe(str(data), str(dump), topology_format="DATA",
-                             format="LAMMPSDUMP", atom_style=atom_style, dt=dt,
+            u = mda.Universe(top, str(dump), format="LAMMPSDUMP", dt=dt,
                              additional_columns=additional_columns, **kwargs)
             n_frames = u.trajectory.n_frames
         except Exception as exc:
@@ -589,7 +600,7 @@ def universe(data, dump=None, *, dt=1.0, atom_style=DATA_ATOM_STYLE,
             f"LAMMPS dump file {str(dump)!r} has columns {cols}: need unscaled "
             "x y (and optionally z) positions"
         )
-    u = topo    # not a copy: nothing else holds it (a copy took 4 s for 480 000 bonds)
+    u = mda.Universe(top)
     u.load_new(str(dump), format=_dump2d_reader(), step_dt=float(dt),
                additional_columns=additional_columns)
     u.periodic = dump_periodicity(dump)
