@@ -7,10 +7,14 @@ break; the largest stretch of the intact bonds of each type is recorded per inte
 the crack line ahead of the cut).  In the steady state:
 
 * **the stretch at the cut** s* is the stretch of a crack-line bond at its scheduled
-  cut.  A time-stepped cut comes at the first step past t*, late by
-  delta = t_n - t* in [0, dt), so the recorded stretch is s* + s' delta; over many
-  bonds delta is spread evenly, and the straight-line fit of the recorded stretches
-  against delta gives s* (its intercept) free of that O(dt) delay.
+  cut.  The recorded stretch is that of the step t_n of the cut's record, the first
+  step past t*, late by delta = t_n - t* in [0, dt), so it is s* + s' delta; over
+  many bonds delta is spread evenly, and the straight-line fit of the recorded
+  stretches against delta gives s* (its intercept) free of that O(dt) delay.  That
+  holds for both cuts of the seed: at the step (``seed_substep`` off), where the
+  bond's force is gone from t_n on and the dynamics keep an O(dt) error of their own,
+  and at the schedule (on: the force acts until t*, the time column says t*), which
+  converges at higher order.
 * **the branch**: the field of the linear lattice is proportional to the applied
   strain, so a free crack that breaks at u_th runs steadily at v when it is driven at
   ``Delta(v) = Delta_applied u_th / s*``.
@@ -216,7 +220,10 @@ def forced_crack(events: Events, watch: StretchWatch, *, speed: float, y0: float
     y_end = float(y.max())
     y_from = y_end - steady_fraction * (y_end - y0)
     sel = y >= y_from
-    t = np.asarray(events.time, float)
+    # the time of each record's stretch and midpoint: its step.  A cut at the step (the
+    # seed's substep no) has that time in the time column too; a cut at its schedule
+    # (substep yes) has the schedule there, and its stretch is still the step's
+    t = np.asarray(events.step, float) * float(dt)
     s = np.asarray(events.stretch, float)
     cut = cut_stretch(t[sel], y[sel], s[sel], speed=speed, y0=y0)
     mid = y_from + 0.5 * (y_end - y_from)

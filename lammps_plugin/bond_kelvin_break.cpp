@@ -370,6 +370,10 @@ template <int EVFLAG, int NEWTON_BOND, int VDAMP, int TWO_D> void BondKelvinBrea
     }
   };
 
+  // the seed's cuts to make in this evaluation (cut_bond_at), in bond list order
+  const int npending = (int) cuts_pending.size();
+  int pc = 0, qc = 0;
+
   for (int n0 = 0; n0 < nbondlist; n0 += SIZE) {
     const int nb = std::min(SIZE, nbondlist - n0);
 
@@ -396,6 +400,10 @@ template <int EVFLAG, int NEWTON_BOND, int VDAMP, int TWO_D> void BondKelvinBrea
         b.uth[j] = c.uth;
       }
     }
+    // the seed's cuts of this block: beyond whatever their stretch (the lane's u_th only
+    // decides whether the block takes the bond-by-bond path below)
+    while (pc < npending && cuts_pending[pc].first < n0 + nb)
+      b.uth[cuts_pending[pc++].first - n0] = -INFINITY;
     for (int j = nb; j < SIZE; j++) {
       b.dx[j] = 1.0;
       b.dy[j] = b.dz[j] = b.dvx[j] = b.dvy[j] = b.dvz[j] = 0.0;
@@ -420,6 +428,8 @@ template <int EVFLAG, int NEWTON_BOND, int VDAMP, int TWO_D> void BondKelvinBrea
     for (int j = 0; j < nb; j++) {
       const int n = n0 + j;
       const int type = bondlist[n].t;
+      double cut_delay = -1.0;
+      if (qc < npending && cuts_pending[qc].first == n) cut_delay = cuts_pending[qc++].second;
       if (type <= 0) continue;
       const int i1 = bondlist[n].a, i2 = bondlist[n].b;
       const double r = b.r[j], dr = b.dr[j], rdv = b.rdv[j];
@@ -428,7 +438,11 @@ template <int EVFLAG, int NEWTON_BOND, int VDAMP, int TWO_D> void BondKelvinBrea
 
       // w: the weight of this evaluation's force, 1 but in the step a bond breaks
       double w = 1.0, delay = -1.0;
-      if (mode != BREAK_OFF) {
+      if (cut_delay >= 0.0) {
+        // the seed's cut at a known time (cut_bond_at): the bond acts until then
+        delay = std::min(cut_delay, dt);
+        w = 0.5 - delay / dt;
+      } else if (mode != BREAK_OFF) {
         const double s = (mode == BREAK_BOTH) ? fabs(dr) : dr;
         if (s > uu[type]) {
           if (!cross) {
@@ -479,11 +493,12 @@ template <int EVFLAG, int NEWTON_BOND, int VDAMP, int TWO_D> void BondKelvinBrea
       }
       if (delay >= 0.0) {
         const double f1[3] = {delx * fbond, dely * fbond, delz * fbond};
-        process_broken(n, i1, i2, r, dr, 0, delay, f1);
+        process_broken(n, i1, i2, r, dr, cut_delay >= 0.0, delay, f1);
       }
     }
   }
   flush();
+  cuts_pending.clear();
 }
 
 /* ----------------------------------------------------------------------
@@ -499,6 +514,20 @@ void BondKelvinBreak::cut_bond(int n)
   const double dx = x[i1][0] - x[i2][0], dy = x[i1][1] - x[i2][1], dz = x[i1][2] - x[i2][2];
   const double r = sqrt(dx * dx + dy * dy + dz * dz);
   process_broken(n, i1, i2, r, r - r0[type], 1);
+}
+
+void BondKelvinBreak::cut_bond_at(int n, double delay)
+{
+  if (neighbor->bondlist[n][2] <= 0) return;
+  // the same test as the bond loop's crossing (eval): velocity Verlet's steps only
+  const int cross = substep && !update->setupflag && KelvinScheme::is_verlet(accounts->stage());
+  if (!cross) {
+    cut_bond(n);
+    return;
+  }
+  if (!cuts_pending.empty() && cuts_pending.back().first >= n)
+    error->one(FLERR, "Bond style kelvin/break: cuts must come in bond list order");
+  cuts_pending.emplace_back(n, std::max(0.0, delay));
 }
 
 /* ----------------------------------------------------------------------
@@ -739,6 +768,16 @@ void BondKelvinBreak::init_style()
   for (auto f : vccompat::get_fix_list(modify)) {
     auto l = dynamic_cast<KelvinBreakListener *>(f);
     if (l && f != accounts) listeners.push_back(l);
+  }
+  // a hint, once: the deck of the doc page's example runs 1.35x faster with fix nve/2d
+  // (benchmarks/PLAIN.md of viscocrack), which LAMMPS's own fixes cannot give
+  if (!hinted && comm->me == 0 && domain->dimension == 2 &&
+      !vccompat::get_fix_by_style(modify, "^nve$").empty() &&
+      !vccompat::get_fix_by_style(modify, "^enforce2d$").empty()) {
+    utils::logmesg(lmp, "bond style kelvin/break: fix nve/2d integrates as fix nve + fix "
+                        "enforce2d do, in one pass without z (about 1.35x faster in a 2d "
+                        "lattice; see the speed section of its doc page)\n");
+    hinted = 1;
   }
   if (vccompat::get_fix_by_style(modify, "^kelvin/break/events$").size() > 1)
     error->all(FLERR, "Bond style kelvin/break: at most one fix kelvin/break/events is allowed");

@@ -61,6 +61,10 @@ class BondKelvinBreak : public Bond {
 
   // break bond n of the neighbor bond list now, as the seed's cut (fix kelvin/break/seed)
   void cut_bond(int n);
+  // the seed's cut at a time delay (0 <= delay <= dt) before the coming force evaluation:
+  // with substep yes and velocity Verlet that evaluation gives the bond's force the
+  // weight of a threshold crossing at that time, then breaks it; else as cut_bond
+  void cut_bond_at(int n, double delay);
   // compute kelvin/break/atom asks for the per-atom dashpot virial; it is valid on the
   // steps LAMMPS tallies per-atom virials (nullptr otherwise): xx yy zz xy xz yz
   void request_dashpot_virial() { damp_virial_request = 1; }
@@ -93,6 +97,8 @@ class BondKelvinBreak : public Bond {
   int vdamp_valid;       // 1 if vdamp holds this step's values
   int watch;
   std::vector<StretchMax> stretch_max;
+  std::vector<std::pair<int, double>> cuts_pending;    // (bond list index, delay), ascending
+  int hinted = 0;    // the fix nve/2d hint is printed (once per bond style)
   double *k, *r0, *eta0, *uth;
   FixKelvinBreakAccounts *accounts;                // the energy books (owned: made in init_style)
   std::vector<KelvinBreakListener *> listeners;    // told of every broken bond, books first

@@ -46,7 +46,7 @@ FixKelvinBreakSeed::FixKelvinBreakSeed(LAMMPS *_lmp, int narg, char **arg) :
     Fix(_lmp, narg, arg), axis(1), perp(0), line(0.0), start(0.0), speed(0.0), margin(3.0),
     length(std::numeric_limits<double>::infinity()), elapsed(0.0), released(0), t_release(-1.0),
     front(0.0), tip_known(-1.0e300), tip_local(-1.0e300),
-    band(std::numeric_limits<double>::infinity()), ncut(0), bond(nullptr)
+    band(std::numeric_limits<double>::infinity()), ncut(0), substep(0), bond(nullptr)
 {
   if (narg < 7)
     error->all(FLERR, "Fix kelvin/break/seed needs: fix ID group kelvin/break/seed axis line "
@@ -84,8 +84,17 @@ FixKelvinBreakSeed::FixKelvinBreakSeed(LAMMPS *_lmp, int narg, char **arg) :
       if (!(length > 0.0))
         error->all(FLERR, "Fix kelvin/break/seed: length = {} is out of range; need L > 0",
                    arg[iarg + 1]);
+    } else if (strcmp(arg[iarg], "substep") == 0) {
+      // (utils::logical is not in every LAMMPS the plugin builds against)
+      if (strcmp(arg[iarg + 1], "yes") == 0)
+        substep = 1;
+      else if (strcmp(arg[iarg + 1], "no") == 0)
+        substep = 0;
+      else
+        error->all(FLERR, "Fix kelvin/break/seed: substep = {} is not allowed; use yes or no",
+                   arg[iarg + 1]);
     } else {
-      error->all(FLERR, "Fix kelvin/break/seed: unknown keyword {}; allowed: release, length, band", arg[iarg]);
+      error->all(FLERR, "Fix kelvin/break/seed: unknown keyword {}; allowed: release, length, band, substep", arg[iarg]);
     }
     iarg += 2;
   }
@@ -166,6 +175,10 @@ void FixKelvinBreakSeed::cut()
   bigint mine = 0;
   // only periodic directions can put two copies of a midpoint at different places
   const int wrap = domain->periodicity[axis] || domain->periodicity[perp];
+  // substep yes: at the steps of a run, each cut at the time the front passed the bond
+  // (the front of the clock, also past a length stop), not at the step after it
+  const int timed = substep && !update->setupflag;
+  const double front_now = start + speed * elapsed;
   for (int n = 0; n < nbondlist; n++) {
     if (bondlist[n][2] <= 0) continue;
     const int i1 = bondlist[n][0], i2 = bondlist[n][1];
@@ -183,7 +196,11 @@ void FixKelvinBreakSeed::cut()
     // count once: where the lower-ID atom is owned (the event file's rule)
     const int lo = (atom->tag[i1] < atom->tag[i2]) ? i1 : i2;
     if (force->newton_bond || lo < atom->nlocal) mine++;
-    bond->cut_bond(n);
+    if (timed)
+      // the front passed the midpoint (front_now - xm) / speed before now
+      bond->cut_bond_at(n, (front_now - xm[axis]) / speed);
+    else
+      bond->cut_bond(n);
   }
   bigint all = 0;
   MPI_Allreduce(&mine, &all, 1, MPI_LMP_BIGINT, MPI_SUM, world);

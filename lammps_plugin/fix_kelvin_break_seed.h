@@ -44,6 +44,7 @@ class FixKelvinBreakSeed : public Fix, public KelvinBreakListener {
   double tip_local;       // largest midpoint along axis of breaks seen on this rank
   double band;            // breaks farther than this from the line do not move the tip
   bigint ncut;            // bonds cut by this fix (global)
+  int substep;            // cut at the time the front passes a bond (bond style's substep)
   BondKelvinBreak *bond;
 
   double now() const;

@@ -63,6 +63,49 @@ def test_the_branch_is_the_linear_lattice_s_up_to_a_first_order_nonlinearity(run
     assert abs(c - linear) < 0.015 * linear
 
 
+def test_a_seed_that_cuts_at_the_schedule_converges_at_higher_order(tmp_path):
+    """The seed's substep yes cuts each bond at its scheduled time: Delta then moves by
+    2.7e-5 from dt = 0.04 to 0.02 (W = 16, 0.5 c_R), against 1.0e-3 for cuts at the step
+    (whose fit against the delay already removes the first-order bias of the stretch,
+    not that of the dynamics); measured at W = 50 in docs/steady_state.md."""
+    import dataclasses
+
+    d = {}
+    for dt in (0.04, 0.02):
+        for sub in (False, True):
+            p = dataclasses.replace(forced(0.5), dt=dt, seed_substep=sub)
+            s = run_crack(p, tmp_path / f"r{dt}{sub}", progress=False)
+            assert s["broken_bonds"] > 200 and s["grip_breaks"] == 0
+            d[dt, sub] = s
+    step = abs(d[0.04, False]["forced_delta"] - d[0.02, False]["forced_delta"])
+    timed = abs(d[0.04, True]["forced_delta"] - d[0.02, True]["forced_delta"])
+    assert timed < 0.1 * step, (timed, step)
+    assert timed < 1e-4 * d[0.02, True]["forced_delta"]
+    # the cuts at the step approach the timed value (4.9e-4 off at dt = 0.02)
+    assert abs(d[0.02, False]["forced_delta"] - d[0.02, True]["forced_delta"]) > 3 * timed
+    # and the stretches at the cut scatter less about their fit (no step jitter)
+    assert d[0.02, True]["forced_stretch_err"] < 0.3 * d[0.02, False]["forced_stretch_err"]
+
+
+def test_timed_cuts_alike_on_two_ranks(tmp_path):
+    """The seed's timed cuts on 2 MPI ranks (the deck's newton_bond off: a bond across
+    the ranks is cut on both) give the crack of 1 rank: the same cuts at the same steps
+    and times, Delta to 1e-9."""
+    import dataclasses
+
+    from viscocrack.analysis.readers import read_events
+
+    p = dataclasses.replace(forced(0.5), dt=0.04, seed_substep=True)
+    one = run_crack(p, tmp_path / "np1", progress=False)
+    two = run_crack(p, tmp_path / "np2", np=2, progress=False)
+    e1, e2 = read_events(tmp_path / "np1" / "events.txt"), read_events(tmp_path / "np2" / "events.txt")
+    assert len(e1.step) == len(e2.step) > 100
+    o1, o2 = np.lexsort((e1.id2, e1.id1)), np.lexsort((e2.id2, e2.id1))
+    assert np.array_equal(e1.id1[o1], e2.id1[o2]) and np.array_equal(e1.step[o1], e2.step[o2])
+    assert np.allclose(e1.time[o1], e2.time[o2], rtol=0, atol=1e-9)
+    assert two["forced_delta"] == pytest.approx(one["forced_delta"], rel=1e-9)
+
+
 def test_a_free_crack_at_delta_of_v_runs_at_v(runs, tmp_path):
     """The free crack (only the crack line can break, so it stays straight; in a window,
     so it is long and steady) driven at the Delta the forced crack at 0.5 c_R needs, runs

@@ -125,6 +125,11 @@ class CrackParams:
         A bond that crosses u_th within a step acts until the crossing (bond style
         keyword ``substep yes``; velocity Verlet): break times are no longer rounded
         up to the step, which otherwise locks a steady crack's period to whole steps.
+    seed_substep : bool
+        The seed cuts each bond at the time its front passes the bond's midpoint (fix
+        kelvin/break/seed ``substep yes``; with ``substep`` and velocity Verlet), not
+        at the first step after: a forced crack then converges at second order in dt.
+        Off by default, as the results of the sweeps were made.
     thermo_every, dump_every, events_every, restart_every : int
         Output cadences [steps]; dump_every = 0 writes no atom dumps.
     dt_force : bool
@@ -188,6 +193,8 @@ class CrackParams:
                          choices=("both", "tension"), cli="--break")
     substep: bool = _f(True, "substep", "a bond crossing u_th within a step acts until the "
                                          "crossing (velocity Verlet)")
+    seed_substep: bool = _f(False, "seed_substep", "the seed cuts each bond at the time its "
+                                                   "front passes it (with substep)")
     thermo_every: int = _f(200, "thermo_every", "thermo output every this many steps")
     dump_every: int = _f(2000, "dump_every", "atom dump every this many steps, 0 for none")
     events_every: int = _f(200, "events_every", "flush the event file every this many steps")
@@ -273,6 +280,8 @@ class CrackParams:
         set_("dump_every", as_int(o, "dump_every", self.dump_every, 0, MAX_EVERY))
         require(o, "dt_force", self.dt_force, isinstance(self.dt_force, bool), "True or False")
         require(o, "substep", self.substep, isinstance(self.substep, bool), "True or False")
+        require(o, "seed_substep", self.seed_substep, isinstance(self.seed_substep, bool),
+                "True or False")
         set_("noise_xi", as_float(o, "noise_xi", self.noise_xi, 0.0))
         set_("noise_T", as_float(o, "noise_T", self.noise_T, 0.0))
         # an rms random force of a spring stretched by a (K a) per step is already far

@@ -46,9 +46,12 @@ __all__ = ["SteadyParams", "run_steady", "steady_curves", "branch_features", "pl
 _OWNER = "SteadyParams"
 
 
-#: the forced cracks' integrator: velocity Verlet, with which docs/steady_state.md was made
-#: (CrackParams defaults to verlet_predict since issue 16)
-INTEGRATOR = "verlet"
+#: the forced cracks' integrator and seed: predicted Verlet, the seed cutting each bond at
+#: its scheduled time, so that Delta(v) is converged in dt already at dt = 0.04
+#: (docs/steady_state.md §10: 1.3e-4 from dt = 0.04 to 0.02, 1e-5 from 0.02 to 0.01; the W
+#: = 50 sweep there was made with plain Verlet and cuts at the step, 0.3 % lower)
+INTEGRATOR = "verlet_predict"
+SEED_SUBSTEP = True
 
 
 @dataclass(frozen=True)
@@ -69,8 +72,8 @@ class SteadyParams:
     window_widths, advance_widths : float
         Window and crack advance in units of the strip's width W_phys.
     dt : float or None
-        Time step; default min(0.02, dt_crit / 2): the cut comes at the first step past
-        its schedule, and a small dt keeps the field's jitter from it small.
+        Time step; default min(0.02, dt_crit / 2) (dt_crit of predicted Verlet): with
+        the seed cutting at the schedule Delta is converged to 1e-4 already at 0.04.
     """
 
     eta0: tuple = (0.5, 1.0, 2.0)
@@ -118,7 +121,7 @@ class SteadyParams:
             for eta0 in self.eta0:
                 for v in self.speeds:
                     out.append({"W": W, "eta0": eta0, "strain": strain, "forced": True,
-                                "integrator": INTEGRATOR,
+                                "integrator": INTEGRATOR, "seed_substep": SEED_SUBSTEP,
                                 "seed_speed": v * cR, "window": window, "advance": advance,
                                 "dt": self.time_step(eta0),
                                 "tmax": round(1.2 * advance / (v * cR) + 50.0, 1),

@@ -1,0 +1,120 @@
+"""fix kelvin/break/seed with substep yes: a bond is cut at the time the front passes it.
+
+Two atoms, one stretched bond across the cut line; the front passes the bond's midpoint at
+tau_b. The bond pulls atom 1 with a nearly constant force F until then, so its momentum
+afterwards is F tau_b whatever the phase of tau_b within a step. Cut at the first step
+after tau_b (substep no) it is F (t_n - dt/2), off by up to dt/2 of impulse.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from conftest import books, energy_thermo, total_energy
+from test_bond_two_atoms import setup_two
+from viscocrack.workflows import open_lammps
+
+K, STRETCH, DT, SPEED = 1.0, 0.1, 0.01, 1.0
+F = K * STRETCH
+INTEGRATE = {"verlet": "fix nve all nve/2d", "verlet_predict": "fix nve all nve/2d predict yes"}
+
+
+def momentum_after_cut(lmp, tmp_path, tau_b, integrator, seed_substep, bond_substep="yes",
+                       eta0=0.0, split=False):
+    """Atom 1's x velocity 10 steps after the front passes the midpoint at tau_b, and the
+    change of the total energy (books included) over the run."""
+    setup_two(lmp, tmp_path, 1.0 + STRETCH, K, eta0, uth=10.0,
+              style_args=f"substep {bond_substep}", dt=DT)
+    lmp.command(INTEGRATE[integrator])
+    energy_thermo(lmp)
+    # the line x = midpoint; the front starts tau_b * SPEED below the midpoint (y = 0)
+    lmp.command(f"fix seed all kelvin/break/seed y {0.5 * (1.0 + STRETCH)} {-tau_b * SPEED} "
+                f"{SPEED} release 0 substep {seed_substep}")
+    lmp.command("run 0")
+    e0 = total_energy(lmp)
+    steps = int(tau_b / DT) + 10
+    if split:    # a run that ends at the step of the cut, and its continuation
+        lmp.command(f"run {int(tau_b / DT) + 1}")
+        lmp.command(f"run {steps - int(tau_b / DT) - 1}")
+    else:
+        lmp.command(f"run {steps}")
+    assert books(lmp)[2] == 1    # the bond was cut
+    v = lmp.numpy.extract_atom("v")
+    return float(v[0, 0]), float(v[1, 0]), total_energy(lmp) - e0
+
+
+PHASES = (0.1, 0.3, 0.5, 0.7, 0.9)
+
+
+@pytest.fixture
+def lmp_factory():
+    """Fresh in-process LAMMPS instances, all closed after the test."""
+    made = []
+
+    def make():
+        made.append(open_lammps())
+        return made[-1]
+
+    yield make
+    for handle in made:
+        handle.close()
+
+
+@pytest.mark.parametrize("integrator", sorted(INTEGRATE))
+def test_cut_at_its_time(lmp_factory, tmp_path, integrator):
+    """substep yes: momentum F tau_b to 1 % of one step's impulse F dt at every phase;
+    substep no: the step's rounding, up to dt/2 of impulse (the test can tell them apart)."""
+    errs = {}
+    for seed_substep in ("yes", "no"):
+        out = []
+        for f in PHASES:
+            tau_b = (2 + f) * DT
+            v1, v2, de = momentum_after_cut(lmp_factory(), tmp_path, tau_b, integrator,
+                                            seed_substep)
+            assert v1 + v2 == pytest.approx(0.0, abs=1e-14)    # momentum is conserved
+            out.append((v1 - F * tau_b) / (F * DT))
+            if seed_substep == "yes":
+                # the books take what the spring held at the cut, U at tau_b: what is
+                # left is velocity Verlet's own error for a force switched off within a
+                # step, (F dt)^2/4 (m = 1) at most (at mid-step, as cut at the step)
+                assert abs(de) <= 1.01 * (F * DT) ** 2 / 4, (f, de)
+        errs[seed_substep] = np.array(out)
+    assert np.max(np.abs(errs["yes"])) < 0.01, errs["yes"]
+    assert np.max(np.abs(errs["no"])) > 0.3, errs["no"]
+    # rounded to the step, the error runs through a whole step's impulse as the phase does
+    assert np.ptp(errs["no"]) > 0.7
+
+
+@pytest.mark.parametrize("integrator", sorted(INTEGRATE))
+def test_run_ends_at_the_cut(lmp_factory, tmp_path, integrator):
+    """A run that ends at the step of a timed cut, continued by another: the same as one
+    run (the bond's weighted last force drives the next step's first half kick too)."""
+    one = momentum_after_cut(lmp_factory(), tmp_path, 2.4 * DT, integrator, "yes", eta0=1.0)
+    two = momentum_after_cut(lmp_factory(), tmp_path, 2.4 * DT, integrator, "yes", eta0=1.0,
+                             split=True)
+    assert two[0] == pytest.approx(one[0], rel=1e-12, abs=1e-16)
+    assert two[2] == pytest.approx(one[2], rel=1e-9, abs=1e-15)
+
+
+def test_substep_needs_the_bond_styles_substep(lmp_factory, tmp_path):
+    """With the bond style's substep off, substep yes of the seed cuts at the step, as
+    without it: the weight of a crossing belongs to the bond style's breaking rule."""
+    a = momentum_after_cut(lmp_factory(), tmp_path, 2.3 * DT, "verlet", "yes", bond_substep="no")
+    b = momentum_after_cut(lmp_factory(), tmp_path, 2.3 * DT, "verlet", "no", bond_substep="no")
+    assert a[:2] == b[:2]
+
+
+def test_dashpot_books_with_a_timed_cut(lmp_factory, tmp_path):
+    """A damped bond (eta0 = 1) cut within a step: the books close (kinetic + spring +
+    dissipated + carried away stays the same) to the undamped bound, within 20 %."""
+    for integrator in sorted(INTEGRATE):
+        _, _, de = momentum_after_cut(lmp_factory(), tmp_path, 2.4 * DT, integrator, "yes",
+                                      eta0=1.0)
+        assert abs(de) <= 1.2 * (F * DT) ** 2 / 4, (integrator, de)
+
+
+def test_bad_keyword_value(lmp, tmp_path):
+    setup_two(lmp, tmp_path, 1.1, K, 0.0, uth=10.0)
+    with pytest.raises(Exception, match="substep = maybe is not allowed; use yes or no"):
+        lmp.command("fix seed all kelvin/break/seed y 0.55 -0.1 1.0 substep maybe")
