@@ -189,3 +189,24 @@ def test_substep_ends_the_bond_impulse_at_the_crossing(lmp, tmp_path):
         # the energy that left is U at the crossing, K u_th^2 / 2
         assert ebr == pytest.approx(0.5 * 0.1 ** 2, rel=25 * dt ** 2)
         assert abs(t_ev - tc) < 0.01 * dt
+
+
+@pytest.mark.parametrize("fixes, hinted", [(("fix 1 all nve", "fix 2 all enforce2d"), True),
+                                           (("fix 1 all nve/2d",), False),
+                                           (("fix 1 all nve",), False)])
+def test_the_fix_nve_2d_hint(tmp_path, fixes, hinted):
+    """A 2d run with fix nve + fix enforce2d is told, once, that fix nve/2d does both in
+    one pass (benchmarks/PLAIN.md: 1.35x); other integrations are not."""
+    from viscocrack.workflows import open_lammps
+
+    log = tmp_path / "log.lammps"
+    lmp = open_lammps(log=log)
+    try:
+        setup_two(lmp, tmp_path, 1.05, 1.0, 0.5)
+        for f in fixes:
+            lmp.command(f)
+        lmp.command("run 2")
+        lmp.command("run 2")
+    finally:
+        lmp.close()
+    assert log.read_text().count("fix nve/2d integrates as fix nve + fix enforce2d do") == hinted
