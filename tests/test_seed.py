@@ -118,3 +118,12 @@ def test_bad_keyword_value(lmp, tmp_path):
     setup_two(lmp, tmp_path, 1.1, K, 0.0, uth=10.0)
     with pytest.raises(Exception, match="substep = maybe is not allowed; use yes or no"):
         lmp.command("fix seed all kelvin/break/seed y 0.55 -0.1 1.0 substep maybe")
+
+
+@pytest.mark.parametrize("kw", [{"substep": False}, {"integrator": "heun"}])
+def test_crack_params_refuse_a_timed_cut_that_would_not_be_one(kw):
+    from viscocrack.workflows.params import CrackParams
+
+    CrackParams(seed_substep=True)
+    with pytest.raises(ValueError, match="seed_substep = True is out of range.*needs substep"):
+        CrackParams(seed_substep=True, **kw)

@@ -282,6 +282,13 @@ class CrackParams:
         require(o, "substep", self.substep, isinstance(self.substep, bool), "True or False")
         require(o, "seed_substep", self.seed_substep, isinstance(self.seed_substep, bool),
                 "True or False")
+        if self.seed_substep:
+            # the timed cut is the bond style's crossing rule: velocity Verlet's steps
+            require(o, "seed_substep", self.seed_substep,
+                    self.substep and self.integrator in ("verlet", "verlet_predict"),
+                    f"False with substep = {self.substep} and integrator = "
+                    f"{self.integrator!r} (the seed's timed cut needs substep = True and "
+                    "integrator verlet or verlet_predict)")
         set_("noise_xi", as_float(o, "noise_xi", self.noise_xi, 0.0))
         set_("noise_T", as_float(o, "noise_T", self.noise_T, 0.0))
         # an rms random force of a spring stretched by a (K a) per step is already far
