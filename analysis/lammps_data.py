@@ -137,6 +137,7 @@ def _header(lines, where):
     counts, box, tilt = {}, {}, None
     for ln in lines:
         words = ln.split()
+        ln = " ".join(words)    # LAMMPS takes any blanks between the words
         for key, name in _COUNTS.items():
             if ln.endswith(" " + key) and len(words) == len(key.split()) + 1:
                 counts[name] = int(words[0])
@@ -262,6 +263,8 @@ def read_data(path: str | os.PathLike, *, atom_style: str = "id resid type x y z
         idx = np.searchsorted(ids, vid)
         if np.any(idx >= n) or np.any(ids[np.minimum(idx, n - 1)] != vid):
             raise ValueError(f"{where}: section 'Velocities' names atom IDs not in Atoms")
+        if len(np.unique(idx)) != n:
+            raise ValueError(f"{where}: section 'Velocities' lists an atom ID twice")
         velocities = np.zeros((n, 3))
         velocities[idx] = vt[:, 1:4]
 

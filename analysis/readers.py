@@ -501,7 +501,7 @@ def universe(data, dump=None, *, dt=1.0, atom_style=DATA_ATOM_STYLE,
     y z"`` (the layout of LAMMPS ``atom_style bond``, as written by
     :func:`viscocrack.workflows.lattice.write_data`): the universe MDAnalysis's
     ``format="DATA"`` gives, read by :func:`~viscocrack.analysis.lammps_data.read_data`
-    about ten times faster. ``u.bonds`` are the bonds of the data file, i.e. the
+    4-5 times faster. ``u.bonds`` are the bonds of the data file, i.e. the
     intact lattice.
 
     A dump with ``x y z`` columns is read by MDAnalysis's ``LAMMPSDUMP``
@@ -554,7 +554,7 @@ def universe(data, dump=None, *, dt=1.0, atom_style=DATA_ATOM_STYLE,
     d = read_data(data, atom_style=atom_style)
     try:
         top = topology(d)
-    except ValueError:
+    except ValueError:    # already names the file
         raise
     except Exception as exc:
         raise ValueError(

@@ -283,7 +283,10 @@ template <int EVFLAG, int NEWTON_BOND, int VDAMP, int TWO_D> void BondKelvinBrea
   using KelvinBlock::SIZE;
   const int nlocal = atom->nlocal;
   const int nbondlist = neighbor->nbondlist;
-  if (nbondlist == 0) return;
+  if (nbondlist == 0) {
+    cuts_pending.clear();
+    return;
+  }
   const auto *const x = (const dbl3_t *) atom->x[0];
   const auto *const v = (const dbl3_t *) atom->v[0];
   // predicted Verlet (fix nve/2d predict yes): the dashpots see u, a prediction of v(n+1),
@@ -302,10 +305,8 @@ template <int EVFLAG, int NEWTON_BOND, int VDAMP, int TWO_D> void BondKelvinBrea
   const int mode = break_mode;
   // local copies: the compiler cannot prove the member arrays do not alias f
   const double *const kk = k, *const uu = uth;
-  // the sub-step crossing needs the half-step velocities of velocity Verlet (the setup
-  // evaluation and Heun's stages break by the plain rule)
   const double dt = update->dt;
-  const int cross = substep && !update->setupflag && KelvinScheme::is_verlet(accounts->stage());
+  const int cross = crossing_now();
   KelvinBlock::Block &b = *block;
   const KelvinBlock::TermsFn terms = pred ? terms_fn_pred : terms_fn;
   b.start = (pred && accounts->first_after_fresh_setup()) ? 1.0 : 0.0;
@@ -400,10 +401,9 @@ template <int EVFLAG, int NEWTON_BOND, int VDAMP, int TWO_D> void BondKelvinBrea
         b.uth[j] = c.uth;
       }
     }
-    // the seed's cuts of this block: beyond whatever their stretch (the lane's u_th only
-    // decides whether the block takes the bond-by-bond path below)
-    while (pc < npending && cuts_pending[pc].first < n0 + nb)
-      b.uth[cuts_pending[pc++].first - n0] = -INFINITY;
+    // the seed's cuts of this block: they take the bond-by-bond path below
+    const int pc0 = pc;
+    while (pc < npending && cuts_pending[pc].first < n0 + nb) pc++;
     for (int j = nb; j < SIZE; j++) {
       b.dx[j] = 1.0;
       b.dy[j] = b.dz[j] = b.dvx[j] = b.dvy[j] = b.dvz[j] = 0.0;
@@ -416,7 +416,7 @@ template <int EVFLAG, int NEWTON_BOND, int VDAMP, int TWO_D> void BondKelvinBrea
 
     // (3) bond by bond, in the order of the list; most blocks on most steps have no
     // break and no tally: their forces and heat are deposited as they are
-    if (!beyond && !EVFLAG && !VDAMP) {
+    if (!beyond && !EVFLAG && !VDAMP && pc == pc0) {
       for (int j = 0; j < nb; j++) {
         const int n = n0 + j;
         if (bondlist[n].t <= 0) continue;
@@ -436,13 +436,11 @@ template <int EVFLAG, int NEWTON_BOND, int VDAMP, int TWO_D> void BondKelvinBrea
       const double fel = b.fel[j], fdmp = b.fdmp[j];
       const double delx = b.dx[j], dely = b.dy[j], delz = TWO_D ? 0.0 : b.dz[j];
 
-      // w: the weight of this evaluation's force, 1 but in the step a bond breaks
-      double w = 1.0, delay = -1.0;
-      if (cut_delay >= 0.0) {
-        // the seed's cut at a known time (cut_bond_at): the bond acts until then
-        delay = std::min(cut_delay, dt);
-        w = 0.5 - delay / dt;
-      } else if (mode != BREAK_OFF) {
+      // w: the weight of this evaluation's force, 1 but in the step a bond breaks; a
+      // bond breaks at the earlier of the seed's cut (cut_bond_at: delay known) and the
+      // crossing of its threshold
+      double w = 1.0, delay = cut_delay >= 0.0 ? std::min(cut_delay, dt) : -1.0;
+      if (mode != BREAK_OFF) {
         const double s = (mode == BREAK_BOTH) ? fabs(dr) : dr;
         if (s > uu[type]) {
           if (!cross) {
@@ -458,10 +456,10 @@ template <int EVFLAG, int NEWTON_BOND, int VDAMP, int TWO_D> void BondKelvinBrea
           // Taylor step back from now; the secant at v(n-1/2) gave terminal velocities
           // 2-3 times as far from the converged one in the window scene)
           const double sdot = ((mode == BREAK_BOTH && dr < 0.0) ? -rdv : rdv) / r;
-          delay = sdot > 0.0 ? std::min((s - uu[type]) / sdot, dt) : 0.5 * dt;
-          w = 0.5 - delay / dt;
+          delay = std::max(delay, sdot > 0.0 ? std::min((s - uu[type]) / sdot, dt) : 0.5 * dt);
         }
       }
+      if (delay >= 0.0) w = 0.5 - delay / dt;
 
       // with w = 1 these are the packed fbond and q, bit for bit
       const double fbond = (fel + fdmp) * w;
@@ -516,12 +514,21 @@ void BondKelvinBreak::cut_bond(int n)
   process_broken(n, i1, i2, r, r - r0[type], 1);
 }
 
+/* ----------------------------------------------------------------------
+   breaks (and the seed's timed cuts) are placed inside the step in this
+   evaluation: substep yes, in a step of velocity Verlet (the setup evaluation
+   and Heun's stages break by the plain rule)
+------------------------------------------------------------------------- */
+
+int BondKelvinBreak::crossing_now() const
+{
+  return substep && !update->setupflag && KelvinScheme::is_verlet(accounts->stage());
+}
+
 void BondKelvinBreak::cut_bond_at(int n, double delay)
 {
   if (neighbor->bondlist[n][2] <= 0) return;
-  // the same test as the bond loop's crossing (eval): velocity Verlet's steps only
-  const int cross = substep && !update->setupflag && KelvinScheme::is_verlet(accounts->stage());
-  if (!cross) {
+  if (!crossing_now()) {
     cut_bond(n);
     return;
   }
@@ -747,6 +754,8 @@ void BondKelvinBreak::init_style()
   coef_uniform = ntypes >= 1;
   for (int t = 2; t <= ntypes; t++)
     if (k[t] != k[1] || r0[t] != r0[1] || eta0[t] != eta0[1]) coef_uniform = 0;
+
+  cuts_pending.clear();    // a run interrupted between the seed's pre_force and the bonds
 
   if (!comm->ghost_velocity)
     error->all(FLERR,

@@ -65,6 +65,9 @@ class BondKelvinBreak : public Bond {
   // with substep yes and velocity Verlet that evaluation gives the bond's force the
   // weight of a threshold crossing at that time, then breaks it; else as cut_bond
   void cut_bond_at(int n, double delay);
+  // this evaluation places breaks inside the step (substep yes, velocity Verlet's steps)
+  int crossing_now() const;
+  int substep_on() const { return substep; }
   // compute kelvin/break/atom asks for the per-atom dashpot virial; it is valid on the
   // steps LAMMPS tallies per-atom virials (nullptr otherwise): xx yy zz xy xz yz
   void request_dashpot_virial() { damp_virial_request = 1; }

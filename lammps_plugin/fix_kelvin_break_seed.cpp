@@ -2,6 +2,7 @@
    viscocrack - fix kelvin/break/seed (see the header)
 
    fix ID group kelvin/break/seed axis line start speed [release D] [length L] [band B]
+                                  [substep yes|no]
 
    axis   = y or x: the direction the seed (and the crack) grows
    line   = coordinate of the cut line across which bonds are cut (x = line
@@ -12,6 +13,7 @@
                (default 3.0; 0 disables)
    length L  = stop cutting once the front reaches start + L (default: no limit)
    band B    = only breaks within B of the line move the crack tip (default: all)
+   substep   = yes: cut each bond at the time the front passes it (bond style substep)
 
    Global vector: 1 front position, 2 state (0 cutting, 1 released by the
    crack, 2 stopped at its length), 3 crack tip (largest midpoint coordinate
@@ -50,7 +52,7 @@ FixKelvinBreakSeed::FixKelvinBreakSeed(LAMMPS *_lmp, int narg, char **arg) :
 {
   if (narg < 7)
     error->all(FLERR, "Fix kelvin/break/seed needs: fix ID group kelvin/break/seed axis line "
-                      "start speed [release D] [length L]");
+                      "start speed [release D] [length L] [band B] [substep yes|no]");
   if (strcmp(arg[3], "y") == 0) {
     axis = 1;
     perp = 0;
@@ -118,6 +120,9 @@ void FixKelvinBreakSeed::init()
 {
   bond = dynamic_cast<BondKelvinBreak *>(force->bond);
   if (!bond) error->all(FLERR, "Fix kelvin/break/seed requires bond style kelvin/break");
+  if (substep && !bond->substep_on() && comm->me == 0)
+    error->warning(FLERR, "Fix kelvin/break/seed: substep yes cuts at the step, as substep no "
+                          "does, while bond style kelvin/break has substep no");
 
   // a cut line outside the group's atoms crosses no bond: say so once, it is a typo
   double lo_me = 1e300, hi_me = -1e300, lo, hi;
@@ -175,9 +180,8 @@ void FixKelvinBreakSeed::cut()
   bigint mine = 0;
   // only periodic directions can put two copies of a midpoint at different places
   const int wrap = domain->periodicity[axis] || domain->periodicity[perp];
-  // substep yes: at the steps of a run, each cut at the time the front passed the bond
-  // (the front of the clock, also past a length stop), not at the step after it
-  const int timed = substep && !update->setupflag;
+  // substep yes: each cut at the time the front passed the bond (the front of the clock,
+  // also past a length stop); the bond style cuts at the step where it cannot do that
   const double front_now = start + speed * elapsed;
   for (int n = 0; n < nbondlist; n++) {
     if (bondlist[n][2] <= 0) continue;
@@ -196,7 +200,7 @@ void FixKelvinBreakSeed::cut()
     // count once: where the lower-ID atom is owned (the event file's rule)
     const int lo = (atom->tag[i1] < atom->tag[i2]) ? i1 : i2;
     if (force->newton_bond || lo < atom->nlocal) mine++;
-    if (timed)
+    if (substep)
       // the front passed the midpoint (front_now - xm) / speed before now
       bond->cut_bond_at(n, (front_now - xm[axis]) / speed);
     else

@@ -52,6 +52,9 @@ def test_strip_file_is_read_as_mdanalysis_reads_it(strip_file):
 
 
 def test_native_and_numpy_parse_alike(strip_file):
+    from viscocrack.analysis.dump2d import _native_parser
+
+    assert _native_parser() is not None    # built with the plugin: the native path ran
     path, _ = strip_file
     a, b = ld.read_data(path), ld.read_data(path, native=False)
     for f in ("ids", "types", "resids", "positions", "bond_types", "bonds"):
@@ -113,18 +116,42 @@ def test_lammps_write_data_file(tmp_path):
     assert not np.allclose(ref.atoms.velocities, 1000 * u.atoms.velocities)
 
 
-def test_comments_and_blank_lines_anywhere(strip_file, tmp_path):
+def test_comments_blank_lines_crlf_and_tabs(strip_file, tmp_path):
+    """Comments after rows and keywords, blank lines inside sections, CRLF line ends and
+    tabs or double blanks in the header read as the plain file does."""
     path, _ = strip_file
     lines = path.read_text().split("\n")
     out = []
     for n, ln in enumerate(lines):
         if ln and ln[0].isdigit() and n % 3 == 0:
             ln += "   # a note"
+        if ln.endswith("xlo xhi"):
+            ln = ln.replace(" xlo xhi", "\txlo  xhi")
         out.append(ln)
+        if ln and ln[0].isdigit() and n % 7 == 0:
+            out.append("")
     p = tmp_path / "commented.data"
-    p.write_text("\n".join(out))
+    p.write_text("\r\n".join(out))
     a, b = ld.read_data(path), ld.read_data(p)
-    assert np.array_equal(a.positions, b.positions) and np.array_equal(a.bonds, b.bonds)
+    for f in ("ids", "types", "resids", "positions", "bond_types", "bonds", "box"):
+        assert np.array_equal(getattr(a, f), getattr(b, f)), f
+    assert a.masses == b.masses
+
+
+@pytest.mark.filterwarnings("ignore:Unknown masses:PendingDeprecationWarning")
+def test_no_bonds_and_a_charge_column(tmp_path):
+    p = tmp_path / "q.data"
+    p.write_text("charged\n\n3 atoms\n1 atom types\n0 2 xlo xhi\n0 2 ylo yhi\n"
+                 "-1 1 zlo zhi\n\nAtoms # full\n\n3 1 1 -0.5 1.0 1.5 0.0\n"
+                 "1 1 1 0.25 0.5 0.5 0.0\n2 2 1 0.25 1.5 0.5 0.0\n")
+    style = "id resid type charge x y z"
+    d = ld.read_data(p, atom_style=style)
+    assert d.ids.tolist() == [1, 2, 3] and d.charges.tolist() == [0.25, 0.25, -0.5]
+    assert d.bonds.shape == (0, 2) and d.masses == {}
+    u = mda.Universe(ld.topology(d))
+    ref = mda.Universe(str(p), format="DATA", topology_format="DATA", atom_style=style)
+    assert np.array_equal(u.atoms.charges, ref.atoms.charges)
+    assert np.array_equal(u.atoms.resids, ref.atoms.resids) and len(u.bonds) == 0
 
 
 @pytest.mark.parametrize("edit, message", [

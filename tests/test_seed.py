@@ -127,3 +127,45 @@ def test_crack_params_refuse_a_timed_cut_that_would_not_be_one(kw):
     CrackParams(seed_substep=True)
     with pytest.raises(ValueError, match="seed_substep = True is out of range.*needs substep"):
         CrackParams(seed_substep=True, **kw)
+
+
+def _pairs_data(n, dy, x2):
+    atoms = [f"{2 * k + 1} 1 1 0.0 {k * dy!r} 0.0\n{2 * k + 2} 1 1 {x2!r} {k * dy!r} 0.0"
+             for k in range(n)]
+    bonds = [f"{k + 1} 1 {2 * k + 1} {2 * k + 2}" for k in range(n)]
+    return (f"pairs of atoms across x = {x2 / 2}\n\n{2 * n} atoms\n1 atom types\n{n} bonds\n"
+            f"1 bond types\n\n-10 10 xlo xhi\n-1 {n * dy + 1!r} ylo yhi\n-0.5 0.5 zlo zhi\n\n"
+            "Masses\n\n1 1.0\n\nAtoms # bond\n\n" + "\n".join(atoms) + "\n\nBonds\n\n"
+            + "\n".join(bonds) + "\n")
+
+
+@pytest.mark.parametrize("newton", ["on", "off"])
+def test_many_cuts_per_step_across_blocks(lmp, tmp_path, newton):
+    """200 stretched pairs along the cut line, 30 cuts a step: the bond loop takes the
+    queued cuts in blocks of 32 bonds, each at its own time (every pair's momentum is
+    that of the exact oscillation until tau_b, to 1e-3 of a step's impulse), whatever
+    the block boundaries."""
+    from conftest import preamble
+
+    n, dy, speed = 200, 0.013, 30.0
+    x2 = 1.0 + STRETCH
+    (tmp_path / "pairs.data").write_text(_pairs_data(n, dy, x2))
+    lmp.commands_list(preamble("f f p", newton=f"on {newton}"))
+    lmp.command(f"read_data {tmp_path / 'pairs.data'}")
+    lmp.command("bond_style kelvin/break substep yes")
+    lmp.command(f"bond_coeff 1 {K} 1.0 0.0 10.0")
+    lmp.command(f"timestep {DT}")
+    lmp.command("fix nve all nve/2d")
+    energy_thermo(lmp)
+    start = -0.37 * DT * speed    # the first cut at 0.37 of step 1
+    lmp.command(f"fix seed all kelvin/break/seed y {x2 / 2} {start} {speed} release 0 substep yes")
+    lmp.command(f"run {int((n * dy - start) / speed / DT) + 5}")
+    assert books(lmp)[2] == n
+    ids = lmp.numpy.extract_atom("id")
+    v = lmp.numpy.extract_atom("v")[np.argsort(ids)]
+    tau = (np.arange(n) * dy - start) / speed
+    # the pair's stretch oscillates as STRETCH cos(w t), w^2 = 2K/m, until its cut
+    w = np.sqrt(2 * K)
+    err = (v[0::2, 0] - 0.5 * STRETCH * w * np.sin(w * tau)) / (F * DT)
+    assert np.max(np.abs(err)) < 1e-3, err
+    assert np.allclose(v[0::2, 0], -v[1::2, 0], rtol=0, atol=1e-15)

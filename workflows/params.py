@@ -51,6 +51,8 @@ _OWNER = "CrackParams"
 MAX_STEPS = 10**10
 #: the crack deck's integrators (in.crack.lmp; stability limits in analysis.stability)
 INTEGRATORS = ("verlet", "verlet_predict", "heun")
+#: the integrators whose steps place breaks (and the seed's timed cuts) inside the step
+VERLET_INTEGRATORS = ("verlet", "verlet_predict")
 #: most output steps between two outputs
 MAX_EVERY = 10**9
 
@@ -285,7 +287,7 @@ class CrackParams:
         if self.seed_substep:
             # the timed cut is the bond style's crossing rule: velocity Verlet's steps
             require(o, "seed_substep", self.seed_substep,
-                    self.substep and self.integrator in ("verlet", "verlet_predict"),
+                    self.substep and self.integrator in VERLET_INTEGRATORS,
                     f"False with substep = {self.substep} and integrator = "
                     f"{self.integrator!r} (the seed's timed cut needs substep = True and "
                     "integrator verlet or verlet_predict)")

@@ -73,7 +73,8 @@ class SteadyParams:
         Window and crack advance in units of the strip's width W_phys.
     dt : float or None
         Time step; default min(0.02, dt_crit / 2) (dt_crit of predicted Verlet): with
-        the seed cutting at the schedule Delta is converged to 1e-4 already at 0.04.
+        the seed cutting at the schedule Delta moves by 1.3e-4 from dt = 0.04 to 0.02
+        and by 1e-5 from 0.02 to 0.01 (W = 50, eta0 = 1, 0.6 c_R).
     """
 
     eta0: tuple = (0.5, 1.0, 2.0)
