@@ -169,3 +169,34 @@ def test_many_cuts_per_step_across_blocks(lmp, tmp_path, newton):
     err = (v[0::2, 0] - 0.5 * STRETCH * w * np.sin(w * tau)) / (F * DT)
     assert np.max(np.abs(err)) < 1e-3, err
     assert np.allclose(v[0::2, 0], -v[1::2, 0], rtol=0, atol=1e-15)
+
+
+def _flung_apart(lmp, tmp_path, uth, cut_at=None):
+    """Two atoms flung apart (stretch rate 2V) from a stretch of 0.1; the bond breaks by
+    its threshold uth, and with cut_at the seed also cuts it at that time."""
+    V = 0.05
+    setup_two(lmp, tmp_path, 1.0 + STRETCH, K, 0.0, uth=uth, style_args="substep yes", dt=DT)
+    lmp.commands_list(["group a1 id 1", "group a2 id 2", f"velocity a1 set {-V} 0 0",
+                       f"velocity a2 set {V} 0 0", "fix nve all nve/2d"])
+    energy_thermo(lmp)
+    if cut_at is not None:
+        lmp.command(f"fix seed all kelvin/break/seed y {0.5 * (1.0 + STRETCH)} "
+                    f"{-cut_at * SPEED} {SPEED} release 0 substep yes")
+    lmp.command("run 10")
+    assert books(lmp)[2] == 1
+    return float(lmp.numpy.extract_atom("v")[0, 0])
+
+
+def test_a_bond_breaks_at_the_earlier_of_its_cut_and_its_crossing(lmp_factory, tmp_path):
+    """Threshold crossed at about 2.3 dt, cut scheduled at 2.8 dt (the same step): the
+    bond breaks at the crossing, as without the seed; cut at 2.8 dt alone it would act
+    half a step longer."""
+    uth = STRETCH + 0.1 * 2.3 * DT        # the stretch grows at about 2V = 0.1
+    threshold = _flung_apart(lmp_factory(), tmp_path, uth)
+    both = _flung_apart(lmp_factory(), tmp_path, uth, cut_at=2.8 * DT)
+    cut = _flung_apart(lmp_factory(), tmp_path, 10.0, cut_at=2.8 * DT)
+    assert both == threshold
+    assert abs(cut - threshold) > 0.3 * F * DT
+    # and a cut before the crossing wins
+    early = _flung_apart(lmp_factory(), tmp_path, uth, cut_at=2.1 * DT)
+    assert early == _flung_apart(lmp_factory(), tmp_path, 10.0, cut_at=2.1 * DT)
