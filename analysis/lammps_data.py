@@ -163,12 +163,18 @@ def _table(text, span, n_rows, where, name, native):
     first = _NONBLANK.search(body)
     if first is None:
         raise ValueError(f"{where}: section {name!r} is empty, the header says {n_rows} rows")
-    eol = bytes(body[first.start():first.start() + 4096]).find(b"\n")
-    n_cols = len(bytes(body[first.start():first.start() + (eol if eol >= 0 else 4096)]).split())
+    n_cols = len(bytes(body[first.start():first.start() + 4096]).split(b"\n", 1)[0].split())
     try:
         return _parse_rows(body, n_rows, n_cols, f"{where}, section {name!r}", native=native)
     except ValueError as exc:
         raise ValueError(f"{exc} (the header says {n_rows} rows of {n_cols} numbers)") from None
+
+
+def _rows_of(ids, wanted):
+    """Rows of the sorted ``ids`` holding ``wanted`` (any shape), and where one is missing."""
+    rows = np.searchsorted(ids, wanted)
+    missing = (rows >= len(ids)) | (ids[np.minimum(rows, len(ids) - 1)] != wanted)
+    return rows, missing
 
 
 def _integers(col, where, what):
@@ -260,8 +266,8 @@ def read_data(path: str | os.PathLike, *, atom_style: str = "id resid type x y z
     if "Velocities" in spans:
         vt = _table(text, spans["Velocities"], n, where, "Velocities", native)
         vid = _integers(vt[:, 0], where, "Velocities IDs")
-        idx = np.searchsorted(ids, vid)
-        if np.any(idx >= n) or np.any(ids[np.minimum(idx, n - 1)] != vid):
+        idx, missing = _rows_of(ids, vid)
+        if np.any(missing):
             raise ValueError(f"{where}: section 'Velocities' names atom IDs not in Atoms")
         if len(np.unique(idx)) != n:
             raise ValueError(f"{where}: section 'Velocities' lists an atom ID twice")
@@ -281,8 +287,7 @@ def read_data(path: str | os.PathLike, *, atom_style: str = "id resid type x y z
         ends = _integers(bt[:, 2:4], where, "bond atom IDs")
         bond_ids = bt[:, 0]
         del bt
-        bonds = np.searchsorted(ids, ends)
-        bad = (bonds >= n) | (ids[np.minimum(bonds, n - 1)] != ends)
+        bonds, bad = _rows_of(ids, ends)
         if np.any(bad):
             row = int(np.nonzero(bad.any(axis=1))[0][0])
             raise ValueError(f"{where}: bond {int(bond_ids[row])} (row {row + 1} of Bonds) "

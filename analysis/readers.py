@@ -263,27 +263,11 @@ def _is_number(tok):
 
 
 def read_positions(data: str | os.PathLike) -> np.ndarray:
-    """Atom x, y (N, 2) of a LAMMPS data file, in the order of its Atoms section
-    (columns ``id mol type x y z``, atom_style bond), without MDAnalysis.  The file is
-    read up to the end of that section only (not its Bonds)."""
-    path = _need_file(data, "LAMMPS data file")
-    rows, in_atoms = [], False
-    with open(path, "rb") as fh:
-        for line in fh:
-            if not in_atoms:
-                in_atoms = line.startswith(b"Atoms")
-                continue
-            if line.strip():
-                if line[:1].isalpha():
-                    break
-                rows.append(line)
-    if not rows:
-        raise ValueError(f"{path}: no Atoms section with atom_style bond rows")
-    try:
-        return np.loadtxt(rows, usecols=(3, 4), ndmin=2, comments="#")
-    except ValueError as exc:
-        raise ValueError(f"{path}: Atoms rows are not atom_style bond rows "
-                         f"(id mol type x y z): {exc}") from None
+    """Atom x, y (N, 2) of a LAMMPS data file (columns ``id mol type x y z``, atom_style
+    bond) in atom-ID order -- the file's order for the files viscocrack writes --,
+    without MDAnalysis (:func:`~viscocrack.analysis.lammps_data.read_data`)."""
+    return read_data(_need_file(data, "LAMMPS data file"), atom_style=DATA_ATOM_STYLE
+                     ).positions[:, :2]
 
 
 def read_thermo_runs(logfile: str | os.PathLike) -> list[dict[str, np.ndarray]]:

@@ -439,7 +439,7 @@ template <int EVFLAG, int NEWTON_BOND, int VDAMP, int TWO_D> void BondKelvinBrea
       // w: the weight of this evaluation's force, 1 but in the step a bond breaks; a
       // bond breaks at the earlier of the seed's cut (cut_bond_at: delay known) and the
       // crossing of its threshold
-      double w = 1.0, delay = cut_delay >= 0.0 ? std::min(cut_delay, dt) : -1.0;
+      double w = 1.0, delay = cut_delay;
       if (mode != BREAK_OFF) {
         const double s = (mode == BREAK_BOTH) ? fabs(dr) : dr;
         if (s > uu[type]) {
@@ -534,7 +534,7 @@ void BondKelvinBreak::cut_bond_at(int n, double delay)
   }
   if (!cuts_pending.empty() && cuts_pending.back().first >= n)
     error->one(FLERR, "Bond style kelvin/break: cuts must come in bond list order");
-  cuts_pending.emplace_back(n, std::max(0.0, delay));
+  cuts_pending.emplace_back(n, std::min(std::max(0.0, delay), update->dt));
 }
 
 /* ----------------------------------------------------------------------

@@ -162,13 +162,14 @@ def test_no_bonds_and_a_charge_column(tmp_path):
     (lambda t: t.replace("\n2 1 ", "\n1 1 ", 1), "atom ID 1 appears twice"),
     (lambda t: t[:t.rindex("\n", 0, len(t) - 2)] + "\n", "section 'Bonds'"),
     (lambda t: t.replace("\n5 1 ", "\n5 x ", 1), "could not convert string 'x'"),
-    (lambda t: t.rstrip() + "\n999 1 1 2\n", "section 'Bonds'.*says 158 rows"),
+    (lambda t: t.rstrip() + "\n999 1 1 2\n", "section 'Bonds'.*says {n_bonds} rows"),
 ])
 def test_bad_files_name_the_file_and_the_place(strip_file, tmp_path, edit, message):
-    path, _ = strip_file
+    path, strip = strip_file
     bad = tmp_path / "bad.data"
     bad.write_text(edit(path.read_text()))
-    with pytest.raises(ValueError, match=message) as err:
+    # an extra row: the message gives the header's count, the strip's
+    with pytest.raises(ValueError, match=message.format(n_bonds=strip.n_bonds)) as err:
         ld.read_data(bad)
     assert str(bad) in str(err.value)
 
