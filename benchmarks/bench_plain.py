@@ -11,8 +11,8 @@ create_bonds), starts it thermal, and integrates it with fix nve + fix enforce2d
 neighbor checks every step and newton on on -- no data file, no viscocrack scene.  The
 same deck runs with bond_style bpm/spring (same K, eta0, breaking strain; BPM styles
 that break need newton_bond off) and with bond_style harmonic.  Then kelvin/break runs
-with one setting changed at a time (neigh_modify every 5, newton_bond off, fix nve/2d,
-all three, simd no), and harmonic/omp with 2 OpenMP threads against 2 MPI ranks.
+with one setting changed at a time (neigh_modify every 5, newton_bond off, skin 1,
+fix nve/2d, all three, simd no), and harmonic/omp with 2 OpenMP threads against 2 MPI ranks.
 
 All configurations run interleaved, round by round; every ratio is taken within a round
 and reported as the median (min-max) over the rounds.  The rate is atoms x steps /
@@ -52,6 +52,9 @@ class Config:
 
 PLAIN = "kelvin/break plain"
 BPM = "bpm/spring plain"
+FLOOR = "floor plain"
+# the issue's target for the plain deck: kelvin/break this many times as fast as bpm/spring
+TARGET_BPM = 1.8
 CONFIGS = (
     Config(PLAIN, "in.kelvin_break.lmp", note="fix nve + fix enforce2d, neigh every 1, newton on on"),
     Config(BPM, "in.bpm_spring.lmp", note="the same deck; newton on off (BPM breaking needs it)"),
@@ -59,6 +62,8 @@ CONFIGS = (
     Config("kelvin/break every 5", "in.kelvin_break.lmp", (("every", "5"),),
            note="neigh_modify every 5 delay 0 check yes"),
     Config("kelvin/break newton_bond off", "in.kelvin_break.lmp", (("newton", "off"),)),
+    Config("kelvin/break skin 1", "in.kelvin_break.lmp", (("skin", "1.0"),),
+           note="neighbor 1.0 bin: fewer bond-list builds, a wider ghost shell"),
     Config("kelvin/break nve/2d", "in.kelvin_break.lmp", (("integ", "nve/2d"),),
            note="fix nve/2d in place of fix nve + fix enforce2d"),
     Config("kelvin/break all three", "in.kelvin_break.lmp",
@@ -66,6 +71,8 @@ CONFIGS = (
     Config("kelvin/break simd no", "in.kelvin_break.lmp", (("simd", "no"),),
            note="the generic build of the bond kernel"),
     Config("bpm/spring every 5", "in.bpm_spring.lmp", (("every", "5"),)),
+    Config(FLOOR, "in.kelvin_break.lmp", (("bond", "zero"),),
+           note="bond_style zero, at rest: what every bond style pays in the plain deck"),
     Config("harmonic 2 ranks", "in.harmonic.lmp", ranks=2),
     Config("harmonic/omp 2 threads", "in.harmonic.lmp", threads=2, note="-sf omp -pk omp 2"),
 )
@@ -76,6 +83,7 @@ RATIOS = (
     ("kelvin/break : harmonic, the plain deck", PLAIN, "harmonic plain"),
     ("neigh_modify every 5 : every 1", "kelvin/break every 5", PLAIN),
     ("newton_bond off : on", "kelvin/break newton_bond off", PLAIN),
+    ("skin 1 : skin 0.3", "kelvin/break skin 1", PLAIN),
     ("fix nve/2d : fix nve + fix enforce2d", "kelvin/break nve/2d", PLAIN),
     ("all three : plain", "kelvin/break all three", PLAIN),
     ("simd yes : simd no", PLAIN, "kelvin/break simd no"),
@@ -120,7 +128,26 @@ def analyse(runs, configs, nrounds):
             continue
         per_round = [ra["rate"] / rb["rate"] for ra, rb in zip(by[a], by[b])]
         ratios.append({"what": what, "a": a, "b": b, **med_spread(per_round)})
-    return {"rates": rates, "ratios": ratios}
+    return {"rates": rates, "ratios": ratios, "budget": budget(by)}
+
+
+def budget(by):
+    """Per round, in ns per atom-step: kelvin/break plain's loop and Bond section, the
+    floor, bpm/spring's loop, and the compute() time that TARGET_BPM x bpm/spring's rate
+    leaves over the floor (T_bpm / TARGET_BPM - T_floor); with kelvin/break's Bond
+    section over it.  {} unless all three ran."""
+    if not all(by.get(k) for k in (PLAIN, BPM, FLOOR)):
+        return {}
+    rows = {k: [] for k in ("kb", "kb_bond", "floor", "bpm", "budget", "kb_bond_over_budget")}
+    for kb, bpm, fl in zip(by[PLAIN], by[BPM], by[FLOOR]):
+        ns = 1e9 / (kb["natoms"] * kb["steps"])
+        t = {"kb": kb["loop_s"] * ns, "kb_bond": kb["breakdown"]["Bond"]["avg_s"] * ns,
+             "floor": fl["loop_s"] * ns, "bpm": bpm["loop_s"] * ns}
+        t["budget"] = t["bpm"] / TARGET_BPM - t["floor"]
+        t["kb_bond_over_budget"] = t["kb_bond"] / t["budget"]
+        for k, v in t.items():
+            rows[k].append(v)
+    return {k: med_spread(v) for k, v in rows.items()}
 
 
 def fmt(s, digits=3):
@@ -160,6 +187,20 @@ def write_report(path, res, args, info, configs, runs, loads, duration):
           "| ratio | median (min-max) |", "|---|---|"]
     for r in res["ratios"]:
         L.append(f"| {r['what']} | {fmt(r)} |")
+    b = res.get("budget")
+    if b:
+        L += ["", f"## The budget for {TARGET_BPM:g} x bpm/spring", "",
+              "Nanoseconds per atom-step, per round, then median (min-max). floor: the plain "
+              "deck with `bond_style zero` and no thermal start (fix nve, fix enforce2d, the "
+              "force clear, the displacement check every step; nothing moves, so nothing is "
+              f"rebuilt). budget = T(bpm/spring) / {TARGET_BPM:g} - T(floor): the compute() "
+              f"time per atom-step that leaves kelvin/break {TARGET_BPM:g}x as fast as "
+              "bpm/spring in this deck; over 1 in the last column, kelvin/break's Bond section "
+              "(the books included) takes more than that.", "",
+              "| kelvin/break | its Bond | floor | bpm/spring | budget | kb Bond / budget |",
+              "|---|---|---|---|---|---|",
+              "| " + " | ".join(fmt(b[k]) for k in ("kb", "kb_bond", "floor", "bpm", "budget",
+                                                   "kb_bond_over_budget")) + " |"]
     ke = {c.name: [r["temp"] for r in runs if r["config"] == c.name] for c in configs}
     same = all(len(set(v)) == 1 for v in ke.values())
     L += ["", "Physics check: the temperature at the last step is "

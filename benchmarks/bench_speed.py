@@ -12,8 +12,10 @@ seed cut, viscocrack.workflows.lattice) is run with
   B  bond_style bpm/spring smooth no, same K, eta0 and u_th (decks/in.bpm_spring.lmp)
   C  bond_style harmonic, no dashpot, no breaking (decks/in.harmonic.lmp)
   K  a standalone C++ kernel of the same step (kernel/lower_bound.cpp; 1 core only)
+  F  the floor: deck A with bond_style zero (decks/in.floor.lmp), what every bond style
+     pays in that deck (integrator passes, force clear, neighbour check)
 
-interleaved A B C K A B C K ... for every strip size and number of MPI ranks.  Every
+interleaved A B C K F A B C K F ... for every strip size and number of MPI ranks.  Every
 number reported is a median over the repeats with its min-max spread, or a ratio taken
 within one round of the interleaved runs (then the median and spread of those ratios).
 The rate is atoms x steps / LAMMPS's loop time (the timed run only, no setup), in
@@ -45,9 +47,12 @@ HERE = pathlib.Path(__file__).resolve().parent
 DECKS = HERE / "decks"
 KERNEL_SRC = HERE / "kernel" / "lower_bound.cpp"
 
-KB, BPM, HARM, LB = "kelvin/break", "bpm/spring", "harmonic", "lower bound"
-STYLES = (KB, BPM, HARM, LB)
-DECK_OF = {KB: "in.kelvin_break.lmp", BPM: "in.bpm_spring.lmp", HARM: "in.harmonic.lmp"}
+KB, BPM, HARM, LB, FLOOR = "kelvin/break", "bpm/spring", "harmonic", "lower bound", "floor"
+STYLES = (KB, BPM, HARM, LB, FLOOR)
+DECK_OF = {KB: "in.kelvin_break.lmp", BPM: "in.bpm_spring.lmp", HARM: "in.harmonic.lmp",
+           FLOOR: "in.floor.lmp"}
+# the issue's target for the crack scene: kelvin/break at this fraction of the lower bound
+TARGET_LB = 0.8
 
 # model parameters (lattice units K = m = a = 1), as inputs/in.demo.lmp
 K_SPRING, ETA0, U_TH, DT = 1.0, 1.0, 0.1, 0.05
@@ -201,8 +206,10 @@ def run_lammps(style, size, scene, ranks, steps, every, rundir, tools):
            "-screen", "none", "-nocite",
            "-var", "data", str(data), "-var", "steps", str(steps), "-var", "every", str(every),
            "-var", "K", repr(K_SPRING), "-var", "dt", repr(DT)]
-    if style != HARM:
+    if style in (KB, BPM):
         cmd += ["-var", "eta0", repr(ETA0), "-var", "uth", repr(U_TH)]
+    elif style == FLOOR:    # its r0 gives the ghost shell of kelvin/break's u_th
+        cmd += ["-var", "uth", repr(U_TH)]
     if style == BPM:
         cmd += ["-var", "eps", repr(size.eps), "-var", "cx", repr(scene["centre_x"])]
     if ranks > 1:
@@ -267,6 +274,7 @@ def run_kernel(size, scene, steps, rundir, tools):
     return {
         "natoms": k["atoms"], "steps": k["steps"], "ranks": 1, "loop_s": k["loop_s"],
         "rate": k["matom_steps_per_s"], "broken": k["broken"], "ke": k["ke"],
+        "bond_s": k["bond_s"],
         "crack_top_y": None, "mem_mb_rank": k["array_bytes_per_atom"] * k["atoms"] / 2**20,
         "peak_rss_mb": k["peak_rss_mb"], "wall_s": wall, "breakdown": {}, "nghost": 0.0, "neigh_builds": 0,
     }
@@ -349,6 +357,33 @@ def efficiency(rate1, rate_n, n):
     return out
 
 
+def reach(by, rounds, natoms, steps):
+    """What a bond style can reach in this deck, per round of 1-rank runs, in ns per
+    atom-step: kelvin/break's loop and its Bond section, the floor (bond_style zero),
+    the lower bound's loop and its bond loop.  From them: `attainable`, the fraction of
+    the lower bound that a bond style would reach if its compute() ran as fast as the
+    kernel's bond loop over the floor (T_lb / (T_floor + T_lb,bond)); `budget`, the
+    compute() time per atom-step that TARGET_LB x the lower bound leaves over the floor
+    (T_lb / TARGET_LB - T_floor); and kelvin/break's Bond time over that budget.
+    {} unless the round has all three."""
+    ns = 1e9 / (natoms * steps)
+    rows = {k: [] for k in ("kb", "kb_bond", "kb_rest", "floor", "lb", "lb_bond",
+                            "attainable", "budget", "kb_bond_over_budget")}
+    for k in rounds:
+        if not all((k, s) in by for s in (KB, FLOOR, LB)):
+            continue
+        kb, fl, lb = by[(k, KB)], by[(k, FLOOR)], by[(k, LB)]
+        t = {"kb": kb["loop_s"] * ns, "kb_bond": kb["breakdown"]["Bond"]["avg_s"] * ns,
+             "floor": fl["loop_s"] * ns, "lb": lb["loop_s"] * ns, "lb_bond": lb["bond_s"] * ns}
+        t["kb_rest"] = t["kb"] - t["kb_bond"]
+        t["attainable"] = t["lb"] / (t["floor"] + t["lb_bond"])
+        t["budget"] = t["lb"] / TARGET_LB - t["floor"]
+        t["kb_bond_over_budget"] = t["kb_bond"] / t["budget"]
+        for key, v in t.items():
+            rows[key].append(v)
+    return {key: med_spread(v) for key, v in rows.items()} if rows["kb"] else {}
+
+
 def analyse(runs, sizes, ranks_list):
     """runs: list of dicts with size, ranks, round, style and the measurements."""
     out = {}
@@ -369,6 +404,7 @@ def analyse(runs, sizes, ranks_list):
                       for k in rounds if (k, KB) in by and (k, other) in by]
                 if xs:
                     g["ratio"][f"{KB} : {other}"] = med_spread(xs)
+            g["reach"] = reach(by, rounds, sel[0]["natoms"], sel[0]["steps"])
             g["breakdown"] = {}
             for s in styles:
                 if s == LB:
@@ -460,8 +496,8 @@ def write_report(path, res, args, env, runs, scenes, loads, duration):
     w("")
     w("Scene: triangular strip (paper orientation), pre-strain eps, seed cut of bond type 2 "
       f"(u_th = 0) in the lowest rows, grips = atom types 2 and 3 not integrated, K = {K_SPRING:g}, "
-      f"eta0 = {ETA0:g}, u_th = {U_TH:g}, dt = {DT:g}, no pair style, neighbor check every 5 "
-      "steps, 1 OpenMP thread per rank. Integrator: fix nve/2d (the viscocrack scene) for "
+      f"eta0 = {ETA0:g}, u_th = {U_TH:g}, dt = {DT:g}, no pair style, skin 1.0, neighbor check every "
+      "5 steps, 1 OpenMP thread per rank. Integrator: fix nve/2d (the viscocrack scene) for "
       "kelvin/break, fix nve + fix enforce2d for the LAMMPS styles.")
     w("")
     w("| size | W x L | atoms | bonds | eps | seed rows | seed bonds | steps |")
@@ -499,6 +535,30 @@ def write_report(path, res, args, env, runs, scenes, loads, duration):
     w("")
     w("A ratio below 1 means kelvin/break is slower.")
     w("")
+
+    rch = [(name, gs[1]["reach"]) for name, gs in res.items() if 1 in gs and gs[1].get("reach")]
+    if rch:
+        w("## What a bond style can reach in this deck (1 rank)")
+        w("")
+        w("Nanoseconds per atom-step, per round, then median (min-max). kelvin/break: its loop "
+          "and its Bond section (compute(), the books included); rest = the loop less Bond. "
+          "floor: the same deck with `bond_style zero` (decks/in.floor.lmp): fix nve/2d, the "
+          "force clear, the displacement check and the output, which no bond style can "
+          "shorten. lower bound: its loop and its bond loop alone. *attainable* = "
+          "T(lower bound) / (T(floor) + T(lower bound's bond loop)): the fraction of the lower "
+          "bound a bond style would reach if its compute() were as fast as the kernel's bond "
+          f"loop. *budget* = T(lower bound) / {TARGET_LB:g} - T(floor): the compute() time "
+          f"that {TARGET_LB:g} x the lower bound leaves; over 1 in the last column, "
+          "kelvin/break's Bond section takes more than that.")
+        w("")
+        w("| size | kelvin/break | its Bond | rest | floor | lower bound | its bond loop | "
+          "attainable | budget | kb Bond / budget |")
+        w("|---|---|---|---|---|---|---|---|---|---|")
+        for name, r in rch:
+            w(f"| {name} | " + " | ".join(fmt(r[k]) for k in (
+                "kb", "kb_bond", "kb_rest", "floor", "lb", "lb_bond", "attainable", "budget",
+                "kb_bond_over_budget")) + " |")
+        w("")
 
     if any(nr > 1 for gs in res.values() for nr in gs):
         w("## Parallel efficiency, rate(N ranks) / (N x rate(1 rank))")
@@ -600,7 +660,7 @@ def write_report(path, res, args, env, runs, scenes, loads, duration):
       "`displace_atoms ... move v_dx` (dx = eps (x - cx)); the largest difference between "
       "that map and the pre-strained data file is "
       + ", ".join(f"{sc['affine_max_err']:.1e} ({n})" for n, sc in scenes.items())
-      + ". harmonic does not break (0 by construction).")
+      + ". harmonic does not break and the floor computes no forces (0 by construction).")
     w("")
     w("| size | ranks | style | broken bonds | crack top y | KE |")
     w("|---|---|---|---|---|---|")
@@ -632,8 +692,44 @@ def plot(path, res, styles):
     import matplotlib.pyplot as plt
 
     sizes = list(res)
-    fig, axes = plt.subplots(1, len(sizes), figsize=(5.2 * len(sizes), 4.2), squeeze=False)
-    colors = {KB: "tab:red", BPM: "tab:blue", HARM: "tab:gray", LB: "tab:green"}
+    # the floor runs 3-8x as fast as any style: it goes into the time split below, not
+    # among the rate bars
+    styles = [s for s in styles if s != FLOOR]
+    split = [name for name in sizes if 1 in res[name] and res[name][1].get("reach")]
+    fig, axes = plt.subplots(2 if split else 1, len(sizes), figsize=(5.2 * len(sizes),
+                             7.4 if split else 4.2), squeeze=False)
+    colors = {KB: "tab:red", BPM: "tab:blue", HARM: "tab:gray", LB: "tab:green",
+              FLOOR: "tab:olive"}
+    for ax, name in zip(axes[-1] if split else [], sizes):
+        r = res[name][1].get("reach")
+        if not r:
+            ax.set_axis_off()
+            continue
+        med = {k: v["median"] for k, v in r.items()}
+        rows = [("kelvin/break", [("compute()", med["kb_bond"], colors[KB]),
+                                  ("rest", med["kb_rest"], "mistyrose")]),
+                ("lower bound", [("bond loop", med["lb_bond"], colors[LB]),
+                                 ("rest", med["lb"] - med["lb_bond"], "honeydew")]),
+                ("floor + lower\nbound's bond loop", [("bond loop", med["lb_bond"], colors[LB]),
+                                                     ("floor", med["floor"], colors[FLOOR])])]
+        for y, (label, parts) in enumerate(rows):
+            left = 0.0
+            for part, width, color in parts:
+                ax.barh(y, width, left=left, color=color, edgecolor="k", linewidth=0.5)
+                ax.text(left + width / 2, y, f"{part}\n{width:.1f}", ha="center", va="center",
+                        fontsize=7)
+                left += width
+        target = med["lb"] / TARGET_LB
+        ax.axvline(target, color="k", ls="--", lw=1)
+        ax.annotate(f"{TARGET_LB:g} x lower bound", (target, len(rows) - 0.5), fontsize=8,
+                    ha="right", xytext=(-3, 0), textcoords="offset points")
+        ax.set_yticks(range(len(rows)))
+        ax.set_yticklabels([row[0] for row in rows], fontsize=8)
+        ax.invert_yaxis()
+        ax.set_xlabel("ns per atom-step, 1 rank (median)")
+        ax.set_title(f"{name}: attainable {med['attainable']:.2f} of the lower bound",
+                     fontsize=10)
+        ax.grid(axis="x", alpha=0.3)
     for ax, name in zip(axes[0], sizes):
         gs = res[name]
         rks = sorted(gs)
@@ -657,17 +753,19 @@ def plot(path, res, styles):
         ax.set_ylabel("Matom-steps/s (median, min-max)")
         ax.grid(axis="y", alpha=0.3)
         # ratio kelvin/break : bpm/spring above each group
-        top = max(v["max"] for g in gs.values() for v in g["rate"].values() if v)
+        top = max(v["max"] for g in gs.values() for k, v in g["rate"].items()
+                  if v and k in styles)
         ax.set_ylim(0, 1.25 * top)
         for p, nr in enumerate(rks):
             r = gs[nr]["ratio"].get(f"{KB} : {BPM}")
             if r:
-                gt = max(v["max"] for v in gs[nr]["rate"].values() if v)
+                gt = max(v["max"] for k, v in gs[nr]["rate"].items() if v and k in styles)
                 ax.annotate(f"kb : bpm = {r['median']:.2f}\n({r['min']:.2f}-{r['max']:.2f})",
                             (p, gt), xytext=(0, 4), textcoords="offset points", ha="center",
                             fontsize=8)
     axes[0][-1].legend(fontsize=8, loc="upper right")
-    fig.suptitle("bond-only step rate, interleaved runs (higher is faster)")
+    fig.suptitle("bond-only step rate, interleaved runs (higher is faster)"
+                 + ("; below: where a step's time goes" if split else ""))
     fig.tight_layout()
     fig.savefig(path, dpi=130)
     plt.close(fig)
@@ -722,8 +820,8 @@ def main(argv=None):
                     help="comma list of: small, large, half (half: 1 rank only, the base of "
                          "the weak scaling)")
     ap.add_argument("--ranks", default="1,2", help="comma list of MPI rank counts")
-    ap.add_argument("--styles", default="kelvin/break,bpm/spring,harmonic,lower bound",
-                    help="comma list of styles (default: all four)")
+    ap.add_argument("--styles", default="kelvin/break,bpm/spring,harmonic,lower bound,floor",
+                    help="comma list of styles (default: all five)")
     ap.add_argument("--quick", action="store_true",
                     help=f"fewer steps (small {SIZES['small'].quick_steps}, "
                          f"large {SIZES['large'].quick_steps}) and 3 repeats: a smoke test")

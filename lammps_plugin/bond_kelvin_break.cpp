@@ -778,13 +778,13 @@ void BondKelvinBreak::init_style()
     auto l = dynamic_cast<KelvinBreakListener *>(f);
     if (l && f != accounts) listeners.push_back(l);
   }
-  // a hint, once: the deck of the doc page's example runs 1.35x faster with fix nve/2d
+  // a hint, once: the deck of the doc page's example runs 1.25x faster with fix nve/2d
   // (benchmarks/PLAIN.md of viscocrack), which LAMMPS's own fixes cannot give
   if (!hinted && comm->me == 0 && domain->dimension == 2 &&
       !vccompat::get_fix_by_style(modify, "^nve$").empty() &&
       !vccompat::get_fix_by_style(modify, "^enforce2d$").empty()) {
     utils::logmesg(lmp, "bond style kelvin/break: fix nve/2d integrates as fix nve + fix "
-                        "enforce2d do, in one pass without z (about 1.35x faster in a 2d "
+                        "enforce2d do, in one pass without z (about 1.25x faster in a 2d "
                         "lattice; see the speed section of its doc page)\n");
     hinted = 1;
   }

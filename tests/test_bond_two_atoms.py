@@ -196,7 +196,7 @@ def test_substep_ends_the_bond_impulse_at_the_crossing(lmp, tmp_path):
                                            (("fix 1 all nve",), False)])
 def test_the_fix_nve_2d_hint(tmp_path, fixes, hinted):
     """A 2d run with fix nve + fix enforce2d is told, once, that fix nve/2d does both in
-    one pass (benchmarks/PLAIN.md: 1.35x); other integrations are not."""
+    one pass (benchmarks/PLAIN.md: 1.25x); other integrations are not."""
     from viscocrack.workflows import open_lammps
 
     log = tmp_path / "log.lammps"

@@ -279,12 +279,19 @@ int main(int argc, char **argv)
   double *__restrict bu = BU.data();
   long broken = 0;
 
-  auto forces = [&]() { broken += bond_forces(n, x, v, f, start, count, bj, bu, K, r0, eta0); };
+  // the bond loop's own time, to set it beside a bond style's share of LAMMPS's loop
+  double bond_sec = 0.0;
+  auto forces = [&]() {
+    const auto b0 = std::chrono::steady_clock::now();
+    broken += bond_forces(n, x, v, f, start, count, bj, bu, K, r0, eta0);
+    bond_sec += std::chrono::duration<double>(std::chrono::steady_clock::now() - b0).count();
+  };
 
   const double h = 0.5 * dt;
   // setup: the force evaluation before the first step (the seed bonds break here)
   forces();
   const long broken_setup = broken;
+  bond_sec = 0.0;
 
   auto t0 = std::chrono::steady_clock::now();
   for (long s = 0; s < steps; s++) {
@@ -327,10 +334,10 @@ int main(int argc, char **argv)
   // partner index and u_th per bond
   const double bytes = (7.0 * sizeof(double) + sizeof(long) + sizeof(int)) * n +
       (sizeof(int) + sizeof(double)) * (double) m;
-  std::printf("{\"atoms\": %ld, \"bonds\": %ld, \"steps\": %ld, \"loop_s\": %.6f, "
+  std::printf("{\"atoms\": %ld, \"bonds\": %ld, \"steps\": %ld, \"loop_s\": %.6f, \"bond_s\": %.6f, "
               "\"matom_steps_per_s\": %.4f, \"broken\": %ld, \"broken_setup\": %ld, "
               "\"ke\": %.10g, \"array_bytes_per_atom\": %.2f, \"peak_rss_mb\": %.2f}\n",
-              n, m, steps, sec, n * (double) steps / sec / 1e6, broken, broken_setup, ke,
+              n, m, steps, sec, bond_sec, n * (double) steps / sec / 1e6, broken, broken_setup, ke,
               bytes / n, peak_rss_mb());
   return 0;
 }
