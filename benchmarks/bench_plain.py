@@ -135,7 +135,8 @@ def budget(by):
     """Per round, in ns per atom-step: kelvin/break plain's loop and Bond section, the
     floor, bpm/spring's loop, and the compute() time that TARGET_BPM x bpm/spring's rate
     leaves over the floor (T_bpm / TARGET_BPM - T_floor); with kelvin/break's Bond
-    section over it.  {} unless all three ran."""
+    section over it (infinite if the floor alone is over the target).  Rounds are paired
+    by their index, as the ratios are.  {} unless all three ran."""
     if not all(by.get(k) for k in (PLAIN, BPM, FLOOR)):
         return {}
     rows = {k: [] for k in ("kb", "kb_bond", "floor", "bpm", "budget", "kb_bond_over_budget")}
@@ -144,7 +145,7 @@ def budget(by):
         t = {"kb": kb["loop_s"] * ns, "kb_bond": kb["breakdown"]["Bond"]["avg_s"] * ns,
              "floor": fl["loop_s"] * ns, "bpm": bpm["loop_s"] * ns}
         t["budget"] = t["bpm"] / TARGET_BPM - t["floor"]
-        t["kb_bond_over_budget"] = t["kb_bond"] / t["budget"]
+        t["kb_bond_over_budget"] = t["kb_bond"] / t["budget"] if t["budget"] > 0 else float("inf")
         for k, v in t.items():
             rows[k].append(v)
     return {k: med_spread(v) for k, v in rows.items()}

@@ -124,8 +124,9 @@ def main(argv=None):
     w("")
     w(f"Flops per atom and step: {flops} ({FLOPS_PER_BOND} per bond x {BONDS_PER_ATOM} bonds "
       f"+ {FLOPS_INTEGRATOR} in the integrator), plus {SQRT_DIV_PER_BOND * BONDS_PER_ATOM} "
-      f"square roots and divisions. Arithmetic intensity {flops / B:.2f} flop/B: the step is "
-      "bandwidth-bound wherever the strip does not fit in cache.")
+      f"square roots and divisions. Arithmetic intensity {flops / B:.2f} flop/B: low enough for "
+      "the step to be bandwidth-bound where the memory cannot feed that traffic (compare "
+      "the bound below with the measured rate).")
     w("")
     w("## Against the bandwidth")
     w("")
