@@ -4,6 +4,7 @@ its independence of the applied strain, the consistency ratios, viscocrack stead
 from __future__ import annotations
 
 import json
+import pathlib
 
 import numpy as np
 import pytest
@@ -153,6 +154,20 @@ def test_viscocrack_steady_writes_the_curve(tmp_path):
     d = curves[0]["forced_delta"]
     assert 1.2 < d[0] < d[1] < 4          # faster cracks need more driving here
     assert (out / "steady.png").stat().st_size > 1000 and (out / "steady.h5").is_file()
+    # benchmarks/steady_figure.py reads the finished sweep back: the table of
+    # docs/steady_state.md and its figure
+    import sys
+    sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "benchmarks"))
+    import steady_figure
+
+    rows = steady_figure.table_rows(steady_figure.merged_curves([out]))
+    assert len(rows) == 4
+    assert [float(r.split("|")[4]) for r in rows[2:]] == [round(x, 4) for x in d]
+    fig = tmp_path / "fig.png"
+    assert steady_figure.main([str(out), "--figure", str(fig), "--no-theory"]) == 0
+    assert fig.stat().st_size > 1000
+    with pytest.raises(SystemExit, match="not a viscocrack steady sweep"):
+        steady_figure.merged_curves([tmp_path])
     # a rerun finds the members done and runs nothing
     assert cli.main(["steady", "--eta0", "1", "--W", str(W), "--speeds", "0.4,0.6",
                      "--window-widths", "3", "--advance-widths", "6", "-o", str(out), "-q"]) == 0

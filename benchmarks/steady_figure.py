@@ -1,0 +1,91 @@
+#!/usr/bin/env python3
+"""The steady-state branches of docs/steady_state.md from one or more finished sweeps of
+`viscocrack steady`, with the exact linear theory, and the table of docs/steady_state.md.
+
+    python benchmarks/steady_figure.py runs/steady/W50t runs/steady/W50h \\
+        [--figure docs/steady_theory.png] [--no-theory]
+
+Each argument is the output folder of a `viscocrack steady` sweep (its members/table.h5).
+The branches of all of them are drawn together (the same (W, eta0) in two sweeps: the
+later argument wins), as `viscocrack steady` draws its own steady.png, and printed as
+the markdown rows of the sweep table of docs/steady_state.md (Delta against the theory,
+drift, off-line and crack-line ratios) with each branch's trapping threshold, velocity
+gap and consistency limit.  The theory's v_c costs a few consistency solves per branch
+(seconds each at W = 50).
+"""
+
+from __future__ import annotations
+
+import argparse
+import pathlib
+import sys
+
+from viscocrack.analysis import steady_theory
+from viscocrack.workflows import steady
+from viscocrack.workflows.sweep import read_table
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+
+
+def merged_curves(folders) -> dict:
+    """``{(W, eta0): curve}`` of :func:`viscocrack.workflows.steady.steady_curves` over the
+    sweeps in ``folders``, later folders replacing earlier ones branch by branch."""
+    curves = {}
+    for folder in folders:
+        table = pathlib.Path(folder) / "members" / "table.h5"
+        if not table.exists():
+            raise SystemExit(f"{folder}: no members/table.h5 (not a viscocrack steady sweep)")
+        curves.update(steady.steady_curves(read_table(table)))
+    return curves
+
+
+def table_rows(curves: dict) -> list[str]:
+    """Markdown rows: eta0, v, Delta theory, Delta LAMMPS, difference, drift, ratios."""
+    rows = ["| eta0 | v [c_R] | Delta theory | Delta LAMMPS | rel. diff | drift | "
+            "ratio_offline | ratio_line |", "|---|---|---|---|---|---|---|---|"]
+    for (W, eta0), c in sorted(curves.items()):
+        v = c["forced_speed_cR"]
+        theory = steady_theory.steady_branch(v, eta0, W)["delta"]
+        for j in range(len(v)):
+            d, t = c["forced_delta"][j], theory[j]
+            rows.append(f"| {eta0:g} | {v[j]:g} | {t:.4f} | {d:.4f} | {100 * (d / t - 1):+.2f} % | "
+                        f"{100 * c['forced_drift'][j]:+.2f} % | "
+                        f"{c['forced_ratio_offline'][j]:.3f} | {c['forced_ratio_line'][j]:.3f} |")
+    return rows
+
+
+def feature_rows(curves: dict) -> list[str]:
+    rows = ["| W | eta0 | Delta_c | v_gap | gap resolved | v_c |", "|---|---|---|---|---|---|"]
+    for (W, eta0), c in sorted(curves.items()):
+        f = c["features"]
+        vc = "none up to " + f"{c['forced_speed_cR'].max():g}" if f["v_c"] is None else f"{f['v_c']:.3f}"
+        rows.append(f"| {W} | {eta0:g} | {f['delta_c']:.4f} | {f['v_gap']:g} | "
+                    f"{'yes' if f['gap_resolved'] else 'no (a bound)'} | {vc} |")
+    return rows
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("sweeps", nargs="+", help="output folders of viscocrack steady")
+    ap.add_argument("--figure", default=str(ROOT / "docs" / "steady_theory.png"))
+    ap.add_argument("--no-theory", action="store_true", help="no dashed theory branches")
+    args = ap.parse_args(argv)
+    curves = merged_curves(args.sweeps)
+    if not curves:
+        raise SystemExit("no finished member in these sweeps")
+    theory = None if args.no_theory else steady._theory_curves(curves)
+    steady.plot_steady(curves, args.figure, theory)
+    print("\n".join(table_rows(curves)))
+    print()
+    print("\n".join(feature_rows(curves)))
+    if theory:
+        print()
+        print("theory v_c: " + ", ".join(
+            f"eta0 {e:g}: {t['v_c']:.3f}" for (W, e), t in sorted(theory.items())
+            if t.get("v_c") is not None))
+    print(f"wrote {args.figure}", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
