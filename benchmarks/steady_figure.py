@@ -45,7 +45,10 @@ def table_rows(curves: dict) -> list[str]:
             "ratio_offline | ratio_line |", "|---|---|---|---|---|---|---|---|"]
     for (W, eta0), c in sorted(curves.items()):
         v = c["forced_speed_cR"]
-        theory = steady_theory.steady_branch(v, eta0, W)["delta"]
+        try:
+            theory = steady_theory.steady_branch(v, eta0, W)["delta"]
+        except (RuntimeError, ValueError):    # outside the theory (odd W, ...): no column
+            theory = [float("nan")] * len(v)
         for j in range(len(v)):
             d, t = c["forced_delta"][j], theory[j]
             rows.append(f"| {eta0:g} | {v[j]:g} | {t:.4f} | {d:.4f} | {100 * (d / t - 1):+.2f} % | "
@@ -59,6 +62,9 @@ def feature_rows(curves: dict) -> list[str]:
     for (W, eta0), c in sorted(curves.items()):
         f = c["features"]
         vc = "none up to " + f"{c['forced_speed_cR'].max():g}" if f["v_c"] is None else f"{f['v_c']:.3f}"
+        if f["delta_c"] is None:    # no self-consistent point on the branch
+            rows.append(f"| {W} | {eta0:g} | - | - | - | {vc} |")
+            continue
         rows.append(f"| {W} | {eta0:g} | {f['delta_c']:.4f} | {f['v_gap']:g} | "
                     f"{'yes' if f['gap_resolved'] else 'no (a bound)'} | {vc} |")
     return rows
@@ -81,7 +87,7 @@ def main(argv=None) -> int:
     if theory:
         print()
         print("theory v_c: " + ", ".join(
-            f"eta0 {e:g}: {t['v_c']:.3f}" for (W, e), t in sorted(theory.items())
+            f"W {W}, eta0 {e:g}: {t['v_c']:.3f}" for (W, e), t in sorted(theory.items())
             if t.get("v_c") is not None))
     print(f"wrote {args.figure}", file=sys.stderr)
     return 0

@@ -120,6 +120,20 @@ def test_a_free_crack_at_delta_of_v_runs_at_v(runs, tmp_path):
     assert s["terminal_velocity_cR"] == pytest.approx(0.5, abs=0.01)
 
 
+def test_steady_figure_rows_a_branch_without_a_consistent_point():
+    """A branch whose every point is inconsistent has no threshold: its row says so
+    instead of failing (benchmarks/steady_figure.py)."""
+    import sys
+    sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "benchmarks"))
+    import steady_figure
+
+    v = np.array([0.1, 0.2])
+    c = {"forced_speed_cR": v, "forced_delta": np.array([1.8, 1.5]),
+         "forced_ratio_offline": np.array([1.4, 1.1])}
+    c["features"] = features(v, c["forced_delta"], c["forced_ratio_offline"])
+    assert steady_figure.feature_rows({(50, 0.0): c})[2] == "| 50 | 0 | - | - | - | none up to 0.2 |"
+
+
 def test_branch_features_read_the_threshold_the_gap_and_the_limit():
     v = np.array([0.1, 0.2, 0.3, 0.5, 0.7, 0.8])
     delta = np.array([2.0, 1.7, 1.75, 1.9, 2.2, 2.5])
@@ -162,7 +176,13 @@ def test_viscocrack_steady_writes_the_curve(tmp_path):
 
     rows = steady_figure.table_rows(steady_figure.merged_curves([out]))
     assert len(rows) == 4
-    assert [float(r.split("|")[4]) for r in rows[2:]] == [round(x, 4) for x in d]
+    cells = [[c.strip() for c in r.strip("|").split("|")] for r in rows[2:]]
+    assert [float(c[3]) for c in cells] == [round(x, 4) for x in d]
+    from viscocrack.analysis import steady_theory
+    t = steady_theory.steady_branch([0.4, 0.6], 1.0, W)["delta"]
+    assert [float(c[2]) for c in cells] == [round(x, 4) for x in t]
+    assert [float(c[4].rstrip(" %")) for c in cells] == [round(100 * (a / b - 1), 2)
+                                                        for a, b in zip(d, t)]
     fig = tmp_path / "fig.png"
     assert steady_figure.main([str(out), "--figure", str(fig), "--no-theory"]) == 0
     assert fig.stat().st_size > 1000
