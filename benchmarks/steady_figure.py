@@ -6,8 +6,9 @@
         [--figure docs/steady_theory.png] [--no-theory]
 
 Each argument is the output folder of a `viscocrack steady` sweep (its members/table.h5).
-The branches of all of them are drawn together (the same (W, eta0) in two sweeps: the
-later argument wins), as `viscocrack steady` draws its own steady.png, and printed as
+The branches of all of them are drawn together (the same (W, eta0) in two sweeps: their
+points are joined, and at the same speed the later argument wins), as `viscocrack steady`
+draws its own steady.png, and printed as
 the markdown rows of the sweep table of docs/steady_state.md (Delta against the theory,
 drift, off-line and crack-line ratios) with each branch's trapping threshold, velocity
 gap and consistency limit.  The theory's v_c costs a few consistency solves per branch
@@ -20,6 +21,8 @@ import argparse
 import pathlib
 import sys
 
+import numpy as np
+
 from viscocrack.analysis import steady_theory
 from viscocrack.workflows import steady
 from viscocrack.workflows.sweep import read_table
@@ -29,13 +32,26 @@ ROOT = pathlib.Path(__file__).resolve().parent.parent
 
 def merged_curves(folders) -> dict:
     """``{(W, eta0): curve}`` of :func:`viscocrack.workflows.steady.steady_curves` over the
-    sweeps in ``folders``, later folders replacing earlier ones branch by branch."""
+    sweeps in ``folders``: the points of a branch found in several are joined (at the
+    same speed, to 1e-9 c_R, the later folder's point replaces the earlier one) and the
+    branch's features are read again from the joined points."""
     curves = {}
     for folder in folders:
         table = pathlib.Path(folder) / "members" / "table.h5"
         if not table.exists():
             raise SystemExit(f"{folder}: no members/table.h5 (not a viscocrack steady sweep)")
-        curves.update(steady.steady_curves(read_table(table)))
+        for key, c in steady.steady_curves(read_table(table)).items():
+            old = curves.get(key)
+            if old is not None:
+                keep = ~np.isclose(old["forced_speed_cR"][:, None], c["forced_speed_cR"][None, :],
+                                   rtol=0.0, atol=1e-9).any(axis=1)
+                c = {k: np.concatenate([old[k][keep], c[k]]) for k in c
+                     if k != "features" and k in old}
+                order = np.argsort(c["forced_speed_cR"])
+                c = {k: v[order] for k, v in c.items()}
+                c["features"] = steady.branch_features(c["forced_speed_cR"], c["forced_delta"],
+                                                       c["forced_ratio_offline"])
+            curves[key] = c
     return curves
 
 

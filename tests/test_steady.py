@@ -186,6 +186,10 @@ def test_viscocrack_steady_writes_the_curve(tmp_path):
     fig = tmp_path / "fig.png"
     assert steady_figure.main([str(out), "--figure", str(fig), "--no-theory"]) == 0
     assert fig.stat().st_size > 1000
+    # the same sweep twice: its points are joined once, not repeated
+    twice = steady_figure.merged_curves([out, out])
+    assert list(twice[(W, 1.0)]["forced_speed_cR"]) == [0.4, 0.6]
+    assert twice[(W, 1.0)]["features"]["delta_c"] == pytest.approx(d[0])
     with pytest.raises(SystemExit, match="not a viscocrack steady sweep"):
         steady_figure.merged_curves([tmp_path])
     # a rerun finds the members done and runs nothing
