@@ -120,13 +120,21 @@ def test_a_free_crack_at_delta_of_v_runs_at_v(runs, tmp_path):
     assert s["terminal_velocity_cR"] == pytest.approx(0.5, abs=0.01)
 
 
+def _steady_figure():
+    """benchmarks/steady_figure.py, which is a script, not part of the package."""
+    import importlib.util
+
+    path = pathlib.Path(__file__).resolve().parents[1] / "benchmarks" / "steady_figure.py"
+    spec = importlib.util.spec_from_file_location("steady_figure", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
 def test_steady_figure_rows_a_branch_without_a_consistent_point():
     """A branch whose every point is inconsistent has no threshold: its row says so
     instead of failing (benchmarks/steady_figure.py)."""
-    import sys
-    sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "benchmarks"))
-    import steady_figure
-
+    steady_figure = _steady_figure()
     v = np.array([0.1, 0.2])
     c = {"forced_speed_cR": v, "forced_delta": np.array([1.8, 1.5]),
          "forced_ratio_offline": np.array([1.4, 1.1])}
@@ -169,26 +177,24 @@ def test_viscocrack_steady_writes_the_curve(tmp_path):
     assert 1.2 < d[0] < d[1] < 4          # faster cracks need more driving here
     assert (out / "steady.png").stat().st_size > 1000 and (out / "steady.h5").is_file()
     # benchmarks/steady_figure.py reads the finished sweep back: the table of
-    # docs/steady_state.md and its figure
-    import sys
-    sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "benchmarks"))
-    import steady_figure
-
+    # docs/steady_state.md and its figure; the table prints Delta to 4 decimals and the
+    # difference to 2 (half a unit of the last digit is the tolerance)
+    steady_figure = _steady_figure()
     rows = steady_figure.table_rows(steady_figure.merged_curves([out]))
     assert len(rows) == 4
     cells = [[c.strip() for c in r.strip("|").split("|")] for r in rows[2:]]
-    assert [float(c[3]) for c in cells] == [round(x, 4) for x in d]
+    assert [float(c[3]) for c in cells] == pytest.approx(d, abs=5e-5)
     from viscocrack.analysis import steady_theory
     t = steady_theory.steady_branch([0.4, 0.6], 1.0, W)["delta"]
-    assert [float(c[2]) for c in cells] == [round(x, 4) for x in t]
-    assert [float(c[4].rstrip(" %")) for c in cells] == [round(100 * (a / b - 1), 2)
-                                                        for a, b in zip(d, t)]
+    assert [float(c[2]) for c in cells] == pytest.approx(list(t), abs=5e-5)
+    assert [float(c[4].rstrip(" %")) for c in cells] == pytest.approx(
+        [100 * (a / b - 1) for a, b in zip(d, t)], abs=5e-3)
     fig = tmp_path / "fig.png"
     assert steady_figure.main([str(out), "--figure", str(fig), "--no-theory"]) == 0
     assert fig.stat().st_size > 1000
     # the same sweep twice: its points are joined once, not repeated
     twice = steady_figure.merged_curves([out, out])
-    assert list(twice[(W, 1.0)]["forced_speed_cR"]) == [0.4, 0.6]
+    assert list(twice[(W, 1.0)]["forced_speed_cR"]) == pytest.approx([0.4, 0.6], abs=1e-9)
     assert twice[(W, 1.0)]["features"]["delta_c"] == pytest.approx(d[0])
     with pytest.raises(SystemExit, match="not a viscocrack steady sweep"):
         steady_figure.merged_curves([tmp_path])
